@@ -1,0 +1,25 @@
+"""Environments: the pymunk object-pusher family of the paper."""
+
+from sb3_latent_bonus.envs.object_pusher import REWARD_TYPES, ObjectPusherEnv, goal_reward
+from sb3_latent_bonus.envs.tasks import (
+    NEW_TASK_ID_OFFSET,
+    PusherGeometry,
+    PusherTask,
+    SplitMix64,
+    TaskSplit,
+    sample_task,
+    task_split,
+)
+
+__all__ = [
+    "NEW_TASK_ID_OFFSET",
+    "REWARD_TYPES",
+    "ObjectPusherEnv",
+    "PusherGeometry",
+    "PusherTask",
+    "SplitMix64",
+    "TaskSplit",
+    "goal_reward",
+    "sample_task",
+    "task_split",
+]
