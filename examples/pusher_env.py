@@ -1,6 +1,6 @@
 """The object-pusher family: look at a task, split prior/new tasks, train PPO briefly.
 
-    python examples/pusher_env.py
+python examples/pusher_env.py
 """
 
 from __future__ import annotations
