@@ -1,0 +1,125 @@
+"""Small MLPs in NumPy: forward, backward and Adam.
+
+The bonus is scored every env step on a handful of rows and the VAE is refit after every
+rollout on a few thousand; at these sizes torch's per-call overhead costs several times the
+arithmetic, so the density model runs in NumPy (float64). Gradients are checked against torch's
+autograd in the tests.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+ACTIVATIONS = ("relu", "tanh", "elu")
+
+
+class NumpyMLP:
+    """Linear layers with an activation between them (none after the last).
+
+    Weights are initialised as torch's ``nn.Linear``: ``U(-1/sqrt(fan_in), 1/sqrt(fan_in))``.
+
+    :param sizes: layer sizes, input first.
+    :param activation: ``"relu"``, ``"tanh"`` or ``"elu"``.
+    :param rng: the generator for the initial weights.
+    """
+
+    def __init__(self, sizes: list[int], activation: str, rng: np.random.Generator) -> None:
+        if activation not in ACTIVATIONS:
+            raise ValueError(f"activation must be one of {ACTIVATIONS}, got {activation!r}")
+        self.activation = activation
+        self.params: list[np.ndarray] = []
+        for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
+            bound = 1.0 / np.sqrt(fan_in)
+            self.params.append(rng.uniform(-bound, bound, size=(fan_in, fan_out)))
+            self.params.append(rng.uniform(-bound, bound, size=fan_out))
+
+    @property
+    def n_layers(self) -> int:
+        return len(self.params) // 2
+
+    def _act(self, x: np.ndarray) -> np.ndarray:
+        if self.activation == "relu":
+            return np.maximum(x, 0.0)
+        if self.activation == "tanh":
+            return np.tanh(x)
+        return np.where(x > 0, x, np.expm1(np.minimum(x, 0.0)))
+
+    def _act_grad(self, pre: np.ndarray, post: np.ndarray) -> np.ndarray:
+        if self.activation == "relu":
+            return (pre > 0).astype(pre.dtype)
+        if self.activation == "tanh":
+            return 1.0 - post * post
+        return np.where(pre > 0, 1.0, post + 1.0)
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """Forward pass without keeping intermediate values."""
+        p = self.params
+        last = self.n_layers - 1
+        for i in range(self.n_layers):
+            x = x @ p[2 * i] + p[2 * i + 1]
+            if i < last:
+                x = self._act(x)
+        return x
+
+    def forward(self, x: np.ndarray) -> tuple[np.ndarray, list[Any]]:
+        """Forward pass; returns the output and what :meth:`backward` needs."""
+        p = self.params
+        cache: list[Any] = []
+        last = self.n_layers - 1
+        for i in range(self.n_layers):
+            inp = x
+            pre = x @ p[2 * i] + p[2 * i + 1]
+            if i < last:
+                x = self._act(pre)
+                cache.append((inp, pre, x))
+            else:
+                x = pre
+                cache.append((inp, None, None))
+        return x, cache
+
+    def backward(self, cache: list[Any], grad_out: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+        """Gradients of the parameters (in ``params`` order) and of the input."""
+        p = self.params
+        grads: list[np.ndarray] = [np.empty(0)] * len(p)
+        g = grad_out
+        for i in reversed(range(self.n_layers)):
+            inp, pre, post = cache[i]
+            if pre is not None:
+                g = g * self._act_grad(pre, post)
+            grads[2 * i] = inp.T @ g
+            grads[2 * i + 1] = g.sum(0)
+            g = g @ p[2 * i].T
+        return grads, g
+
+
+class Adam:
+    """Adam (Kingma and Ba, 2015) over a list of NumPy arrays, updated in place.
+
+    :param params: the arrays to update.
+    :param lr: learning rate.
+    """
+
+    def __init__(self, params: list[np.ndarray], lr: float = 1e-3, betas: tuple[float, float] = (0.9, 0.999)) -> None:
+        self.params = params
+        self.lr = lr
+        self.betas = betas
+        self.eps = 1e-8
+        self.t = 0
+        self.m = [np.zeros_like(q) for q in params]
+        self.v = [np.zeros_like(q) for q in params]
+
+    def step(self, grads: list[np.ndarray]) -> None:
+        """Apply one update with ``grads`` (same order as ``params``)."""
+        self.t += 1
+        b1, b2 = self.betas
+        c1 = 1.0 - b1**self.t
+        c2 = 1.0 - b2**self.t
+        step = self.lr / c1
+        for q, g, m, v in zip(self.params, grads, self.m, self.v):
+            m *= b1
+            m += (1.0 - b1) * g
+            v *= b2
+            v += (1.0 - b2) * (g * g)
+            q -= step * m / (np.sqrt(v / c2) + self.eps)

@@ -1,0 +1,272 @@
+"""``LatentEntropyBonusWrapper`` (gymnasium) and ``VecLatentEntropyBonus`` (its VecEnv twin).
+
+Both add ``beta * bonus`` to the reward the moment a step happens, so the bonus is in the
+reward SB3 stores in its rollout buffer (SB3 computes returns and advantages before any
+``on_rollout_end`` callback could change rewards), the time-limit bootstrap SB3 adds later
+stays right, and every algorithm, on- or off-policy, picks it up.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
+
+from sb3_latent_bonus.bonus import BonusModel, BetaSchedule
+from sb3_latent_bonus.features import FeatureMap, IdentityFeatures, SliceFeatures
+
+SCORING_MODES = ("auto", "step", "rollout")
+EncoderSpec = str | Path | FeatureMap | slice | list[int] | tuple[int, ...] | None
+
+
+def make_feature_map(encoder: EncoderSpec) -> FeatureMap:
+    """Turn the ``encoder`` argument of the wrappers into a feature map.
+
+    :param encoder: a path to a saved encoder (``MultiHeadRewardNet.save``), a loaded encoder or
+        any :class:`~sb3_latent_bonus.features.FeatureMap`, a ``slice`` or list of observation
+        indices (e.g. ``slice(0, 2)``: the oracle ``o_0``), or ``None`` for the full state.
+    """
+    if encoder is None:
+        return IdentityFeatures()
+    if isinstance(encoder, FeatureMap):
+        return encoder
+    if isinstance(encoder, (slice, list, tuple)):
+        return SliceFeatures(encoder)
+    if isinstance(encoder, (str, Path)):
+        from sb3_latent_bonus.encoder import EncoderFeatures
+
+        return EncoderFeatures.load(encoder)
+    if hasattr(encoder, "feature_map"):
+        fm = encoder.feature_map()
+        if isinstance(fm, FeatureMap):
+            return fm
+    raise ValueError(
+        f"encoder must be a path, a FeatureMap, a slice or list of indices, or None, got {type(encoder).__name__}"
+    )
+
+
+def _build_model(
+    encoder: EncoderSpec, beta: float | dict[str, Any] | BetaSchedule, bonus_model: BonusModel | None, **kwargs: Any
+) -> BonusModel:
+    if bonus_model is not None:
+        if not isinstance(bonus_model, BonusModel):
+            raise ValueError(f"bonus_model must be a BonusModel, got {type(bonus_model).__name__}")
+        return bonus_model
+    return BonusModel(make_feature_map(encoder), beta=beta, **kwargs)
+
+
+class _EpisodeTracker:
+    """Task return, length and success of the running episode of each env."""
+
+    def __init__(self, n: int) -> None:
+        self.returns = np.zeros(n)
+        self.lengths = np.zeros(n, dtype=np.int64)
+        self.success = np.zeros(n, dtype=bool)
+
+    def step(self, extrinsic: np.ndarray) -> None:
+        self.returns += extrinsic
+        self.lengths += 1
+        self.success |= extrinsic > 0
+
+    def end(self, i: int, model: BonusModel, info: dict[str, Any]) -> None:
+        success = bool(self.success[i]) or bool(info.get("is_success", False))
+        info["extrinsic_episode"] = {"r": float(self.returns[i]), "l": int(self.lengths[i])}
+        model.record_episode(float(self.returns[i]), success)
+        self.returns[i], self.lengths[i], self.success[i] = 0.0, 0, False
+
+
+class LatentEntropyBonusWrapper(gym.Wrapper[Any, Any, Any, Any]):
+    """Adds the latent entropy bonus ``beta * (-log p(z))`` to a gymnasium env's reward.
+
+    ``env = LatentEntropyBonusWrapper(gym.make(...), encoder="encoder.pt", beta=0.1)``
+
+    The reward becomes task reward + ``beta * bonus`` of the observation the step produced;
+    ``info["extrinsic_reward"]`` and ``info["exploration_bonus"]`` hold the two parts, and at an
+    episode end ``info["extrinsic_episode"]`` the task return and length. The wrapper puts an
+    SB3 :class:`~stable_baselines3.common.monitor.Monitor` *inside* itself when the env has
+    none, so ``rollout/ep_rew_mean`` and ``evaluate_policy`` report the task return, and SB3
+    adds no second Monitor outside. Refit the VAE with
+    :class:`~sb3_latent_bonus.callbacks.VAERetrainCallback`.
+
+    With ``SubprocVecEnv`` each worker would own a copy of the model that the callback cannot
+    refit: use :class:`VecLatentEntropyBonus` on the VecEnv instead (the callback refuses this
+    set-up with that advice).
+
+    :param env: the env; flat ``Box`` observations (other spaces need a matching feature map).
+    :param encoder: see :func:`make_feature_map` (path, feature map, slice, or ``None``).
+    :param beta: bonus weight or schedule (see :class:`~sb3_latent_bonus.bonus.BonusModel`).
+    :param bonus_model: an existing model to share (then ``encoder``, ``beta`` and
+        ``bonus_kwargs`` are ignored).
+    :param monitor: put a Monitor inside when the env has none (default True).
+    :param bonus_kwargs: more arguments of :class:`~sb3_latent_bonus.bonus.BonusModel`.
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        encoder: EncoderSpec = None,
+        beta: float | dict[str, Any] | BetaSchedule = 0.1,
+        bonus_model: BonusModel | None = None,
+        monitor: bool = True,
+        **bonus_kwargs: Any,
+    ) -> None:
+        from stable_baselines3.common.env_util import is_wrapped
+
+        if monitor and not is_wrapped(env, Monitor):
+            env = Monitor(env)
+        super().__init__(env)
+        self.bonus_model = _build_model(encoder, beta, bonus_model, **bonus_kwargs)
+        self.bonus_model.check_observation_space(env.observation_space)
+        self._episode = _EpisodeTracker(1)
+
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        weighted, _ = self.bonus_model.bonus(np.asarray(obs)[None])
+        extrinsic = float(reward)
+        info["extrinsic_reward"] = extrinsic
+        info["exploration_bonus"] = float(weighted[0])
+        self._episode.step(np.array([extrinsic]))
+        if terminated or truncated:
+            self._episode.end(0, self.bonus_model, info)
+        return obs, float(self.bonus_model.reward(extrinsic, float(weighted[0]))), terminated, truncated, info
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        self._episode = _EpisodeTracker(1)
+        return self.env.reset(**kwargs)
+
+    @property
+    def training(self) -> bool:
+        """False freezes the bonus (evaluation): no latents recorded, no normaliser update."""
+        return self.bonus_model.training
+
+    @training.setter
+    def training(self, value: bool) -> None:
+        self.bonus_model.training = bool(value)
+
+    def save_bonus(self, path: str | Path) -> Path:
+        """Save the bonus state (see :meth:`BonusModel.save`)."""
+        return self.bonus_model.save(path)
+
+
+class VecLatentEntropyBonus(VecEnvWrapper):
+    """The VecEnv twin of :class:`LatentEntropyBonusWrapper`: scores all envs in one batch, in
+    the main process.
+
+    Place it directly on the VecEnv of raw observations, *below* VecNormalize
+    (``VecNormalize(VecLatentEntropyBonus(venv, ...))``): latents come from raw observations,
+    as the encoder was trained on them. At an episode end the bonus of the last step is that of
+    ``info["terminal_observation"]``, the observation the step really produced (a VecEnv
+    returns the next episode's first observation).
+
+    Scoring. With ``scoring="auto"`` (default) and
+    :class:`~sb3_latent_bonus.callbacks.VAERetrainCallback` on an on-policy algorithm (PPO,
+    A2C, TRPO), the wrapper only records the observations during a rollout and the callback
+    scores the whole rollout in one batch at its end, adds the bonus to the rollout buffer's
+    rewards (which already hold SB3's time-limit bootstrap) and recomputes returns and
+    advantages: one batched call instead of one per step. The bonus is then added after
+    VecNormalize's reward scaling (the bonus has its own normaliser) and
+    ``info["exploration_bonus"]`` is not set. ``scoring="step"`` scores every step (any
+    algorithm; ``info["exploration_bonus"]`` every step); without the callback the wrapper
+    always scores every step. ``scoring="rollout"`` is ``"auto"`` that raises if the algorithm
+    cannot be relabelled.
+
+    :param venv: the VecEnv (``DummyVecEnv`` or ``SubprocVecEnv``), no VecNormalize below.
+    :param encoder: see :func:`make_feature_map`.
+    :param beta: bonus weight or schedule.
+    :param bonus_model: an existing model to use (then ``encoder``, ``beta``, ``bonus_kwargs``
+        are ignored).
+    :param scoring: ``"auto"``, ``"step"`` or ``"rollout"``.
+    :param bonus_kwargs: more arguments of :class:`~sb3_latent_bonus.bonus.BonusModel`.
+    """
+
+    def __init__(
+        self,
+        venv: VecEnv,
+        encoder: EncoderSpec = None,
+        beta: float | dict[str, Any] | BetaSchedule = 0.1,
+        bonus_model: BonusModel | None = None,
+        scoring: str = "auto",
+        **bonus_kwargs: Any,
+    ) -> None:
+        if scoring not in SCORING_MODES:
+            raise ValueError(f"scoring must be one of {SCORING_MODES}, got {scoring!r}")
+        inner: Any = venv
+        while isinstance(inner, VecEnvWrapper):
+            if isinstance(inner, VecNormalize):
+                raise ValueError(
+                    "VecLatentEntropyBonus must sit below VecNormalize, so latents come from raw observations: "
+                    "use VecNormalize(VecLatentEntropyBonus(venv, ...)) instead of "
+                    "VecLatentEntropyBonus(VecNormalize(venv), ...)"
+                )
+            inner = inner.venv
+        super().__init__(venv)
+        self.bonus_model = _build_model(encoder, beta, bonus_model, **bonus_kwargs)
+        self.bonus_model.check_observation_space(venv.observation_space)
+        self._episode = _EpisodeTracker(venv.num_envs)
+        self.scoring = scoring
+        self.deferred = False
+        self._rollout_obs: list[np.ndarray] = []
+
+    def reset(self) -> Any:
+        self._episode = _EpisodeTracker(self.num_envs)
+        return self.venv.reset()
+
+    def defer_scoring(self) -> bool:
+        """Let a callback score each rollout at its end (see *Scoring*); False if
+        ``scoring="step"``."""
+        self.deferred = self.scoring != "step"
+        return self.deferred
+
+    def pop_rollout_observations(self) -> np.ndarray:
+        """The observations recorded since the last call, ``(steps, n_envs, obs_dim)``."""
+        if not self._rollout_obs:
+            return np.zeros((0, self.num_envs, *self.observation_space.shape))
+        out = np.stack(self._rollout_obs)
+        self._rollout_obs = []
+        return out
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        produced = np.array(obs, copy=True)
+        for i in np.flatnonzero(dones):
+            terminal = infos[i].get("terminal_observation")
+            if terminal is not None:
+                produced[i] = terminal
+        extrinsic = np.asarray(rewards, dtype=np.float64)
+        if self.deferred:
+            self._rollout_obs.append(produced)
+            weighted = np.zeros_like(extrinsic)
+        else:
+            weighted, _ = self.bonus_model.bonus(produced)
+        self._episode.step(extrinsic)
+        for i, info in enumerate(infos):
+            info["extrinsic_reward"] = float(extrinsic[i])
+            if not self.deferred:
+                info["exploration_bonus"] = float(weighted[i])
+            if dones[i]:
+                self._episode.end(i, self.bonus_model, info)
+        total = np.asarray(self.bonus_model.reward(extrinsic, weighted), dtype=np.float32)
+        return obs, total, dones, infos
+
+    @property
+    def training(self) -> bool:
+        """False freezes the bonus (evaluation): no latents recorded, no normaliser update."""
+        return self.bonus_model.training
+
+    @training.setter
+    def training(self, value: bool) -> None:
+        self.bonus_model.training = bool(value)
+
+    def save_bonus(self, path: str | Path) -> Path:
+        """Save the bonus state (see :meth:`BonusModel.save`), e.g. beside ``model.save``."""
+        return self.bonus_model.save(path)
+
+    @classmethod
+    def load(cls, path: str | Path, venv: VecEnv) -> VecLatentEntropyBonus:
+        """Wrap ``venv`` with the bonus state saved at ``path`` (as ``VecNormalize.load``)."""
+        return cls(venv, bonus_model=BonusModel.load(path))

@@ -1,0 +1,222 @@
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from sb3_latent_bonus.bonus import (
+    BonusModel,
+    ConstantBeta,
+    ExponentialBeta,
+    InversePowerBeta,
+    LinearBeta,
+    RunningStd,
+    make_schedule,
+)
+from sb3_latent_bonus.features import IdentityFeatures, SliceFeatures, feature_map_from_dict
+from sb3_latent_bonus.serialization import FormatError
+
+
+def _fitted_model(**kwargs: object) -> BonusModel:
+    model = BonusModel(SliceFeatures([0, 1]), **kwargs)  # type: ignore[arg-type]
+    rng = np.random.default_rng(0)
+    model.bonus(rng.normal(0, 0.3, size=(512, 3)))
+    model.fit()
+    return model
+
+
+def test_schedules_have_exact_values() -> None:
+    assert ConstantBeta(0.2).value(50) == 0.2
+    assert InversePowerBeta(0.1, d=1.0).value(0) == 0.1
+    assert InversePowerBeta(0.1, d=1.0).value(4) == pytest.approx(0.02)
+    assert ExponentialBeta(1.0, rate=0.5).value(3) == 0.125
+    assert LinearBeta(1.0, iterations=4).value(1) == 0.75
+    assert LinearBeta(1.0, iterations=4).value(9) == 0.0
+    assert make_schedule(0.3).value(7) == 0.3
+    for s in (ConstantBeta(0.2), InversePowerBeta(0.1, 0.7), ExponentialBeta(0.5, 0.9), LinearBeta(0.4, 10)):
+        assert make_schedule(s.to_dict()).to_dict() == s.to_dict()
+
+
+@pytest.mark.parametrize(
+    ("spec", "match"),
+    [
+        (-0.1, "beta must be a finite number >= 0"),
+        (float("nan"), "beta"),
+        ({"type": "cosine", "beta": 0.1}, "schedule type"),
+        ({"type": "linear", "beta": 0.1, "iterations": 0}, "iterations"),
+        ({"type": "exponential", "beta": 0.1, "rate": 1.5}, "rate"),
+        ({"type": "constant", "beta": 0.1, "speed": 2}, "bad arguments"),
+        ("0.1", "beta must be a number"),
+    ],
+)
+def test_bad_schedules_are_refused(spec: object, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        make_schedule(spec)  # type: ignore[arg-type]
+
+
+def test_running_std_matches_numpy_on_the_concatenation() -> None:
+    rng = np.random.default_rng(0)
+    batches = [rng.normal(3.0, 2.0, size=n) for n in (1, 7, 100, 33)]
+    r = RunningStd(epsilon=0.0 + 1e-12)
+    for b in batches:
+        r.update(b)
+    allv = np.concatenate(batches)
+    assert r.mean == pytest.approx(allv.mean(), rel=1e-9)
+    assert r.var == pytest.approx(allv.var(), rel=1e-9)
+    assert r.count == pytest.approx(len(allv))
+
+
+def test_bonus_is_zero_before_the_first_refit_and_latents_are_recorded() -> None:
+    model = BonusModel(SliceFeatures([1]))
+    weighted, raw = model.bonus(np.array([[0.0, 1.0], [0.0, 2.0]]))
+    np.testing.assert_array_equal(weighted, [0.0, 0.0])
+    np.testing.assert_array_equal(raw, [0.0, 0.0])
+    assert model.n_pending == 2
+
+
+def test_bonus_is_beta_times_neg_elbo_over_the_normaliser_std() -> None:
+    model = _fitted_model(beta=0.3)
+    obs = np.array([[0.1, 0.2, 9.0], [1.5, -1.0, 9.0]])
+    weighted, raw = model.bonus(obs)
+    expected_raw = model.density.neg_elbo(obs[:, :2])
+    np.testing.assert_array_equal(raw, expected_raw)
+    np.testing.assert_allclose(weighted, 0.3 * expected_raw / model.normalizer.std, rtol=1e-15)
+    unnormalised = _fitted_model(beta=0.3, normalize=False)
+    w2, r2 = unnormalised.bonus(obs)
+    np.testing.assert_allclose(w2, 0.3 * r2, rtol=1e-15)
+
+
+def test_normaliser_holds_the_std_of_each_refits_neg_elbo() -> None:
+    model = BonusModel(SliceFeatures([0, 1]))
+    rng = np.random.default_rng(0)
+    seen = []
+    for _ in range(3):
+        obs = rng.normal(0, 0.3, size=(256, 2))
+        model.bonus(obs)
+        model.fit()
+        seen.append(model.density.neg_elbo(obs.astype(np.float32)))
+    allv = np.concatenate(seen)
+    assert model.normalizer.mean == pytest.approx(allv.mean(), rel=1e-6)
+    assert model.normalizer.var == pytest.approx(allv.var(), rel=1e-6)
+
+
+def test_fit_uses_the_recorded_latents_and_clears_them() -> None:
+    model = BonusModel(SliceFeatures([0, 1]), max_pending=300)
+    for _ in range(4):
+        model.bonus(np.ones((100, 2)))
+    assert model.n_pending == 300  # the oldest batch was dropped
+    result = model.fit()
+    assert result is not None and result.n_latents == 300 and result.iteration == 1
+    assert model.n_pending == 0
+    assert model.fit() is None
+
+
+def test_freeze_records_nothing_and_keeps_statistics() -> None:
+    model = _fitted_model()
+    before = model.normalizer.to_dict()
+    model.training = False
+    weighted, _ = model.bonus(np.ones((5, 3)))
+    assert np.all(weighted != 0)  # the bonus is still given
+    assert model.n_pending == 0
+    assert model.fit() is None
+    model.record_episode(1.0, True)
+    assert model.normalizer.to_dict() == before
+    assert model.iteration == 1
+
+
+def test_pure_exploration_drops_the_task_reward() -> None:
+    assert BonusModel(IdentityFeatures(2), pure_exploration=True).reward(5.0, 0.25) == 0.25
+    assert BonusModel(IdentityFeatures(2)).reward(5.0, 0.25) == 5.25
+
+
+def test_success_gate_switches_the_bonus_off_for_good() -> None:
+    model = BonusModel(IdentityFeatures(2), beta=0.5, success_threshold=0.5, success_window=4)
+    for success in (True, False, False, True):
+        assert model.beta == 0.5
+        model.record_episode(0.0, success)
+    assert model.switched_off and model.beta == 0.0
+    for _ in range(10):
+        model.record_episode(0.0, False)
+    assert model.beta == 0.0
+
+
+def test_warns_once_when_never_refit() -> None:
+    model = BonusModel(IdentityFeatures(2), refit_warning_steps=10)
+    with pytest.warns(UserWarning, match="VAERetrainCallback"):
+        for _ in range(6):
+            model.bonus(np.zeros((3, 2)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model.bonus(np.zeros((3, 2)))
+
+
+def test_nan_observations_raise_instead_of_a_nan_bonus() -> None:
+    model = _fitted_model()
+    with pytest.raises(ValueError, match="observation contains NaN or inf"):
+        model.bonus(np.array([[0.0, np.nan, 0.0]]))
+
+
+def test_save_load_round_trip_gives_the_same_bonus(tmp_path: object) -> None:
+    model = _fitted_model(beta={"type": "inverse_power", "beta": 0.2, "d": 0.5}, success_threshold=0.9)
+    model.record_episode(1.0, True)
+    path = model.save("bonus.pt")
+    loaded = BonusModel.load(path)
+    obs = np.random.default_rng(1).normal(size=(10, 3))
+    np.testing.assert_array_equal(model.bonus(obs)[0], loaded.bonus(obs)[0])
+    assert loaded.iteration == model.iteration == 1
+    assert loaded.schedule.to_dict() == model.schedule.to_dict()
+    assert loaded.normalizer.to_dict() == model.normalizer.to_dict()
+    model.fit()
+    loaded.fit()
+    np.testing.assert_array_equal(model.bonus(obs)[0], loaded.bonus(obs)[0])
+
+
+def test_load_refuses_files_that_are_not_ours(tmp_path: object) -> None:
+    import torch
+
+    from sb3_latent_bonus.serialization import save_state
+
+    torch.save({"weights": torch.zeros(2)}, "other.pt")
+    with pytest.raises(FormatError, match="not a bonus_model file"):
+        BonusModel.load("other.pt")
+    save_state("future.pt", "bonus_model", 99, {"state": {}})
+    with pytest.raises(FormatError, match="format version 99"):
+        BonusModel.load("future.pt")
+    with open("text.pt", "w") as f:
+        f.write("hello")
+    with pytest.raises(FormatError, match="not a bonus_model file"):
+        BonusModel.load("text.pt")
+    with pytest.raises(FileNotFoundError, match="missing.pt"):
+        BonusModel.load("missing.pt")
+
+
+def test_feature_maps_round_trip_and_check_spaces() -> None:
+    import gymnasium as gym
+
+    for fm in (SliceFeatures(slice(0, 2), obs_dim=4), IdentityFeatures(3)):
+        assert feature_map_from_dict(fm.to_dict()).to_dict() == fm.to_dict()
+    with pytest.raises(ValueError, match="built for observations of size 4, but the env's observations have size 3"):
+        SliceFeatures([0], obs_dim=4).check_observation_space(gym.spaces.Box(-1, 1, (3,)))
+    with pytest.raises(ValueError, match="flat Box observation spaces only"):
+        IdentityFeatures().check_observation_space(gym.spaces.Discrete(3))
+    with pytest.raises(ValueError, match="indices go up to 5"):
+        SliceFeatures([5]).check_observation_space(gym.spaces.Box(-1, 1, (3,)))
+    with pytest.raises(ValueError, match="unknown feature map kind"):
+        feature_map_from_dict({"kind": "magic"})
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"beta": -1.0}, "beta"),
+        ({"success_threshold": 1.5}, "success_threshold"),
+        ({"success_window": 0}, "success_window"),
+        ({"max_pending": 0}, "max_pending"),
+    ],
+)
+def test_bad_bonus_arguments_name_the_parameter(kwargs: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        BonusModel(IdentityFeatures(2), **kwargs)
+    with pytest.raises(ValueError, match="feature_map must be a FeatureMap"):
+        BonusModel("o_0")  # type: ignore[arg-type]
