@@ -25,10 +25,12 @@ class VAEDensity:
     The encoder maps ``z`` (size ``input_dim``) through ``hidden`` units to a diagonal Gaussian
     over a code of size ``latent_dim``; the decoder maps a code back to the mean of a Gaussian
     over ``z`` with a fixed standard deviation ``decoder_std`` (or a learned one). Defaults:
-    32-32 ReLU, code size 2, ``decoder_std=0.05``, 5 epochs per refit, Adam at 1e-3, batch 256.
-    The prototype used 64-64; on 2,048 latents 32-32 fits 3.4x faster (17 vs 58 ms per 5-epoch
-    refit) and reaches nearly the same loss after 30 refits (0.45 vs 0.43 nats), and the refit
-    runs after every rollout. A code of 2 suffices for positions in the plane, and a decoder
+    32-32 ReLU, code size 2, ``decoder_std=0.05``, 3 epochs per refit, Adam at 1e-3, batch 256.
+    The prototype used 64-64 and 5 epochs; the refit runs after every rollout, so its cost
+    counts: on 2,048 latents 32-32 fits 3.4x faster (17 vs 58 ms per 5-epoch refit) and reaches
+    nearly the same loss after 30 refits (0.45 vs 0.43 nats), and 3 epochs keep TRPO's overhead
+    near 3% (5 epochs: 7%, ``benchmarks/bonus_overhead.py``); warm starts carry the fit across
+    refits. A code of 2 suffices for positions in the plane, and a decoder
     standard deviation of 0.05 (about the size of an object, for latents of unit scale) makes
     the bonus resolve distances of that size. The network runs in NumPy (see
     :mod:`sb3_latent_bonus.numpy_nn`). ``fit`` is warm-started: each call continues
@@ -57,7 +59,7 @@ class VAEDensity:
         activation: str = "relu",
         decoder_std: float | None = 0.05,
         lr: float = 1e-3,
-        epochs: int = 5,
+        epochs: int = 3,
         batch_size: int = 256,
         n_samples: int = 0,
         seed: int = 0,
@@ -97,17 +99,21 @@ class VAEDensity:
         self.decoder = NumpyMLP([latent_dim, *hidden, input_dim], activation, init_rng)
         self.learn_std = decoder_std is None
         self.log_std = np.full(input_dim, math.log(decoder_std if decoder_std is not None else 0.1))
-        params = [*self.encoder.params, *self.decoder.params]
-        if self.learn_std:
-            params.append(self.log_std)
+        params = [*self.encoder.params, *self.decoder.params, self.log_std]
         self.optimizer = Adam(params, lr=lr)
+        # From here on the networks' arrays are views of the optimizer's flat buffer.
+        n_enc = len(self.encoder.params)
+        self.encoder.params = self.optimizer.params[:n_enc]
+        self.decoder.params = self.optimizer.params[n_enc:-1]
+        self.log_std = self.optimizer.params[-1]
         self.n_fits = 0
 
     # ------------------------------------------------------------------ fit
 
     def loss_and_grads(self, z: np.ndarray, eps: np.ndarray) -> tuple[float, list[np.ndarray]]:
         """Mean negative ELBO of a batch with reparameterisation noise ``eps`` and its gradient
-        with respect to the optimizer's parameters (encoder, decoder, then ``log_std`` if learned)."""
+        with respect to the optimizer's parameters: encoder, decoder, then ``log_std`` (zero
+        when the decoder's standard deviation is fixed)."""
         n, d = len(z), self.latent_dim
         stats, enc_cache = self.encoder.forward(z)
         mu, raw_lv = stats[:, :d], stats[:, d:]
@@ -127,8 +133,7 @@ class VAEDensity:
         dlv = (dh * eps * 0.5 * std + 0.5 * (np.exp(logvar) - 1.0) / n) * inside
         enc_grads, _ = self.encoder.backward(enc_cache, np.concatenate([dmu, dlv], axis=1))
         grads = [*enc_grads, *dec_grads]
-        if self.learn_std:
-            grads.append((n - r2.sum(0)) / n)
+        grads.append((n - r2.sum(0)) / n if self.learn_std else np.zeros(self.input_dim))
         return loss, grads
 
     def fit(self, z: np.ndarray, epochs: int | None = None) -> float:
@@ -203,7 +208,7 @@ class VAEDensity:
             "encoder": tensors(self.encoder.params),
             "decoder": tensors(self.decoder.params),
             "log_std": torch.from_numpy(self.log_std.copy()),
-            "adam": {"t": self.optimizer.t, "m": tensors(self.optimizer.m), "v": tensors(self.optimizer.v)},
+            "adam": {"t": self.optimizer.t, "m": torch.from_numpy(self.optimizer.m.copy()), "v": torch.from_numpy(self.optimizer.v.copy())},
             "n_fits": self.n_fits,
             "rng": self._rng.bit_generator.state,
         }
@@ -221,9 +226,8 @@ class VAEDensity:
                 a[...] = t.numpy()
         vae.log_std[...] = state["log_std"].numpy()
         vae.optimizer.t = int(state["adam"]["t"])
-        for dst_list, src_list in ((vae.optimizer.m, state["adam"]["m"]), (vae.optimizer.v, state["adam"]["v"])):
-            for a, t in zip(dst_list, src_list):
-                a[...] = t.numpy()
+        vae.optimizer.m[...] = state["adam"]["m"].numpy()
+        vae.optimizer.v[...] = state["adam"]["v"].numpy()
         vae.n_fits = int(state["n_fits"])
         vae._rng.bit_generator.state = state["rng"]
         return vae

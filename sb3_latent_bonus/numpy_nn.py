@@ -97,29 +97,38 @@ class NumpyMLP:
 class Adam:
     """Adam (Kingma and Ba, 2015) over a list of NumPy arrays, updated in place.
 
-    :param params: the arrays to update.
+    The arrays are re-seated as views of one flat buffer, so an update is a handful of NumPy
+    calls however many arrays there are; callers keep using the arrays in ``params``.
+
+    :param params: the arrays to update (replaced, in the list, by views of the flat buffer).
     :param lr: learning rate.
+    :param betas: decay rates of the first and second moment estimates.
     """
 
     def __init__(self, params: list[np.ndarray], lr: float = 1e-3, betas: tuple[float, float] = (0.9, 0.999)) -> None:
-        self.params = params
+        self.flat = np.concatenate([q.ravel() for q in params]).astype(np.float64)
+        self.params: list[np.ndarray] = []
+        offset = 0
+        for q in params:
+            self.params.append(self.flat[offset : offset + q.size].reshape(q.shape))
+            offset += q.size
         self.lr = lr
         self.betas = betas
         self.eps = 1e-8
         self.t = 0
-        self.m = [np.zeros_like(q) for q in params]
-        self.v = [np.zeros_like(q) for q in params]
+        self.m = np.zeros_like(self.flat)
+        self.v = np.zeros_like(self.flat)
 
     def step(self, grads: list[np.ndarray]) -> None:
-        """Apply one update with ``grads`` (same order as ``params``)."""
+        """Apply one update with ``grads`` (same order and shapes as ``params``)."""
+        g = np.concatenate([x.ravel() for x in grads])
         self.t += 1
         b1, b2 = self.betas
-        c1 = 1.0 - b1**self.t
-        c2 = 1.0 - b2**self.t
-        step = self.lr / c1
-        for q, g, m, v in zip(self.params, grads, self.m, self.v):
-            m *= b1
-            m += (1.0 - b1) * g
-            v *= b2
-            v += (1.0 - b2) * (g * g)
-            q -= step * m / (np.sqrt(v / c2) + self.eps)
+        m, v = self.m, self.v
+        m *= b1
+        m += (1.0 - b1) * g
+        v *= b2
+        v += (1.0 - b2) * (g * g)
+        denom = np.sqrt(v / (1.0 - b2**self.t))
+        denom += self.eps
+        self.flat -= (self.lr / (1.0 - b1**self.t)) * m / denom

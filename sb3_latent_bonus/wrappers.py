@@ -232,25 +232,28 @@ class VecLatentEntropyBonus(VecEnvWrapper):
 
     def step_wait(self) -> VecEnvStepReturn:
         obs, rewards, dones, infos = self.venv.step_wait()
+        ended = np.flatnonzero(dones)
         produced = np.array(obs, copy=True)
-        for i in np.flatnonzero(dones):
+        for i in ended:
             terminal = infos[i].get("terminal_observation")
             if terminal is not None:
                 produced[i] = terminal
+        model = self.bonus_model
         extrinsic = np.asarray(rewards, dtype=np.float64)
+        for info, r in zip(infos, extrinsic.tolist()):
+            info["extrinsic_reward"] = r
         if self.deferred:
+            # Scored at the end of the rollout by VAERetrainCallback (one batch).
             self._rollout_obs.append(produced)
-            weighted = np.zeros_like(extrinsic)
+            total = np.zeros_like(rewards) if model.pure_exploration else rewards
         else:
-            weighted, _ = self.bonus_model.bonus(produced)
+            weighted, _ = model.bonus(produced)
+            for info, b in zip(infos, weighted.tolist()):
+                info["exploration_bonus"] = b
+            total = np.asarray(model.reward(extrinsic, weighted), dtype=np.float32)
         self._episode.step(extrinsic)
-        for i, info in enumerate(infos):
-            info["extrinsic_reward"] = float(extrinsic[i])
-            if not self.deferred:
-                info["exploration_bonus"] = float(weighted[i])
-            if dones[i]:
-                self._episode.end(i, self.bonus_model, info)
-        total = np.asarray(self.bonus_model.reward(extrinsic, weighted), dtype=np.float32)
+        for i in ended:
+            self._episode.end(i, model, infos[i])
         return obs, total, dones, infos
 
     @property

@@ -29,6 +29,9 @@ def test_loss_and_gradients_match_torch_autograd(activation: str, decoder_std: f
     z, eps = rng.normal(size=(11, 3)), rng.normal(size=(11, 2))
     loss, grads = vae.loss_and_grads(z, eps)
     params = [torch.tensor(p, requires_grad=True) for p in vae.optimizer.params]
+    if decoder_std is not None:
+        assert not grads[-1].any()  # a fixed log_std gets no update
+        params, grads = params[:-1], grads[:-1]
     n_enc, n_dec = len(vae.encoder.params), len(vae.decoder.params)
     zt = torch.tensor(z)
     stats = _torch_mlp(zt, params[:n_enc], activation)
@@ -48,16 +51,17 @@ def test_loss_and_gradients_match_torch_autograd(activation: str, decoder_std: f
 
 def test_adam_matches_torch() -> None:
     rng = np.random.default_rng(0)
-    w = rng.normal(size=(3, 2))
-    wt = torch.tensor(w.copy(), requires_grad=True)
-    ours = Adam([w], lr=0.01)
-    theirs = torch.optim.Adam([wt], lr=0.01)
+    w, b = rng.normal(size=(3, 2)), rng.normal(size=2)
+    wt, bt = torch.tensor(w, requires_grad=True), torch.tensor(b, requires_grad=True)
+    ours = Adam([w, b], lr=0.01)
+    theirs = torch.optim.Adam([wt, bt], lr=0.01)
     for _ in range(5):
-        g = rng.normal(size=(3, 2))
-        ours.step([g])
-        wt.grad = torch.tensor(g)
+        gw, gb = rng.normal(size=(3, 2)), rng.normal(size=2)
+        ours.step([gw, gb])
+        wt.grad, bt.grad = torch.tensor(gw), torch.tensor(gb)
         theirs.step()
-    np.testing.assert_allclose(w, wt.detach().numpy(), rtol=1e-10)
+    np.testing.assert_allclose(ours.params[0], wt.detach().numpy(), rtol=1e-10)
+    np.testing.assert_allclose(ours.params[1], bt.detach().numpy(), rtol=1e-10)
 
 
 def test_numpy_mlp_init_bounds_match_torch_linear() -> None:

@@ -1,0 +1,451 @@
+"""Logs of prior-task rollouts: the chunked on-disk format, its writer, the SB3 callback that
+fills it, and the dataset that reads it back.
+
+On-disk format (version 1), one folder per task::
+
+    manifest.json          format, format_version, task_id, obs_shape, chunk list, totals, metadata
+    chunk_00000.npz        one chunk of steps, NumPy arrays (read with numpy alone):
+        obs        (n, *obs_shape) float32  the observation each step produced (the terminal
+                                            observation at an episode end)
+        reward     (n,)            float32  the task reward of that step (never a bonus)
+        terminated (n,)            bool
+        truncated  (n,)            bool
+        env        (n,)            int32    index of the env in its VecEnv
+        episode    (n,)            int64    episode number, unique within the log
+        reset_obs  (m, *obs_shape) float32  first observation of each episode started in the chunk
+        reset_episode (m,)         int64    the episode each reset observation starts
+
+Each chunk is written to a temporary file and renamed, then the manifest is rewritten the same
+way: a run killed midway leaves every chunk the manifest lists readable.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
+
+from sb3_latent_bonus.serialization import FormatError, atomic_write_bytes
+
+LOG_FORMAT = "sb3-latent-bonus/prior-task-log"
+LOG_FORMAT_VERSION = 1
+MANIFEST = "manifest.json"
+
+
+class RolloutWriter:
+    """Streams steps of a VecEnv to a task log folder in chunks of bounded size.
+
+    :param path: the task's folder (created; must not hold another log unless ``append``).
+    :param task_id: the task's id, stored in the manifest.
+    :param obs_shape: shape of one observation.
+    :param n_envs: number of envs whose steps are written.
+    :param chunk_size: steps per chunk (memory is bounded by one chunk).
+    :param metadata: JSON-serialisable extra information (env id, algorithm, ...).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        task_id: int | None,
+        obs_shape: Sequence[int],
+        n_envs: int = 1,
+        chunk_size: int = 50_000,
+        metadata: dict[str, Any] | None = None,
+    ) -> None:
+        if chunk_size < 1:
+            raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
+        self.path = Path(path)
+        if (self.path / MANIFEST).exists():
+            raise FileExistsError(f"{self.path} already holds a rollout log; choose another folder or delete it")
+        self.path.mkdir(parents=True, exist_ok=True)
+        self.task_id = task_id
+        self.obs_shape = tuple(int(s) for s in obs_shape)
+        self.n_envs = n_envs
+        self.chunk_size = chunk_size
+        self.metadata = dict(metadata or {})
+        self._obs = np.zeros((chunk_size, *self.obs_shape), dtype=np.float32)
+        self._reward = np.zeros(chunk_size, dtype=np.float32)
+        self._terminated = np.zeros(chunk_size, dtype=bool)
+        self._truncated = np.zeros(chunk_size, dtype=bool)
+        self._env = np.zeros(chunk_size, dtype=np.int32)
+        self._episode = np.zeros(chunk_size, dtype=np.int64)
+        self._reset_obs: list[np.ndarray] = []
+        self._reset_episode: list[int] = []
+        self._n = 0
+        self._chunks: list[dict[str, Any]] = []
+        self._next_episode = 0
+        self._current = np.full(n_envs, -1, dtype=np.int64)
+        self.total_steps = 0
+        self.total_rewarded = 0
+        self.total_episodes = 0
+        self._write_manifest(complete=False)
+
+    def start_episodes(self, obs: np.ndarray, envs: Sequence[int] | None = None) -> None:
+        """Note the first observation of a new episode in each of ``envs`` (all by default)."""
+        envs = range(self.n_envs) if envs is None else envs
+        for i in envs:
+            self._current[i] = self._next_episode
+            self._reset_obs.append(np.array(obs[i], dtype=np.float32))
+            self._reset_episode.append(self._next_episode)
+            self._next_episode += 1
+
+    def add(
+        self,
+        produced_obs: np.ndarray,
+        rewards: np.ndarray,
+        terminated: np.ndarray,
+        truncated: np.ndarray,
+        next_obs: np.ndarray | None = None,
+    ) -> None:
+        """Write one step of every env.
+
+        :param produced_obs: ``(n_envs, *obs_shape)``, the observations the step produced
+            (terminal observations where an episode ended).
+        :param rewards: the task rewards of the step.
+        :param terminated: episode ended by the env.
+        :param truncated: episode ended by a time limit.
+        :param next_obs: the observations the VecEnv returned (reset observations where an
+            episode ended); needed to log the next episodes' first observations.
+        """
+        if (self._current < 0).any():
+            raise RuntimeError("RolloutWriter.add before start_episodes: log the first observations first")
+        n = self.n_envs
+        if self._n + n > self.chunk_size:
+            self.flush()
+        sl = slice(self._n, self._n + n)
+        self._obs[sl] = produced_obs
+        self._reward[sl] = rewards
+        self._terminated[sl] = terminated
+        self._truncated[sl] = truncated
+        self._env[sl] = np.arange(n)
+        self._episode[sl] = self._current
+        self._n += n
+        ended = np.flatnonzero(np.logical_or(terminated, truncated))
+        self.total_episodes += len(ended)
+        if len(ended) and next_obs is not None:
+            self.start_episodes(next_obs, ended.tolist())
+
+    def flush(self) -> None:
+        """Write the steps buffered so far as a chunk, atomically, and update the manifest."""
+        if self._n == 0 and not self._reset_obs:
+            return
+        n = self._n
+        name = f"chunk_{len(self._chunks):05d}.npz"
+        buffer = io.BytesIO()
+        reset_obs = (
+            np.stack(self._reset_obs) if self._reset_obs else np.zeros((0, *self.obs_shape), dtype=np.float32)
+        )
+        np.savez(
+            buffer,
+            obs=self._obs[:n],
+            reward=self._reward[:n],
+            terminated=self._terminated[:n],
+            truncated=self._truncated[:n],
+            env=self._env[:n],
+            episode=self._episode[:n],
+            reset_obs=reset_obs,
+            reset_episode=np.asarray(self._reset_episode, dtype=np.int64),
+        )
+        atomic_write_bytes(self.path / name, buffer.getvalue())
+        rewarded = int((self._reward[:n] > 0).sum())
+        self._chunks.append({"file": name, "n_steps": n, "n_rewarded": rewarded, "n_resets": len(self._reset_obs)})
+        self.total_steps += n
+        self.total_rewarded += rewarded
+        self._n = 0
+        self._reset_obs, self._reset_episode = [], []
+        self._write_manifest(complete=False)
+
+    def close(self) -> None:
+        """Flush and mark the log complete."""
+        self.flush()
+        self._write_manifest(complete=True)
+
+    def _write_manifest(self, complete: bool) -> None:
+        manifest = {
+            "format": LOG_FORMAT,
+            "format_version": LOG_FORMAT_VERSION,
+            "task_id": self.task_id,
+            "obs_shape": list(self.obs_shape),
+            "obs_dtype": "float32",
+            "n_envs": self.n_envs,
+            "chunks": self._chunks,
+            "n_steps": self.total_steps,
+            "n_rewarded": self.total_rewarded,
+            "n_episodes": self.total_episodes,
+            "complete": complete,
+            "written_at": time.strftime("%Y-%m-%dT%H:%M:%S"),
+            "metadata": self.metadata,
+        }
+        atomic_write_bytes(self.path / MANIFEST, (json.dumps(manifest, indent=1) + "\n").encode())
+
+
+def _find_vecnormalize(venv: VecEnv) -> VecNormalize | None:
+    inner: Any = venv
+    while isinstance(inner, VecEnvWrapper):
+        if isinstance(inner, VecNormalize):
+            return inner
+        inner = inner.venv
+    return None
+
+
+class RolloutLogger(BaseCallback):
+    """Records every observation the training env produced and the task reward of each step.
+
+    Attach it to any SB3 algorithm training on a task: ``model.learn(n, callback=RolloutLogger(
+    "logs/task_3", task_id=3))``. Observations are raw (below any VecNormalize: taken from
+    ``VecNormalize.get_original_obs()``, and terminal observations un-normalised). The reward
+    logged is the task reward: ``info[reward_key]`` if given (e.g. the sparse task reward while
+    training on a shaped one), else ``info["extrinsic_reward"]`` where a bonus wrapper set it,
+    else the env's raw reward; never a bonus. Writes chunks of ``chunk_size`` steps (see the
+    format in :mod:`sb3_latent_bonus.data`).
+
+    :param path: the task's log folder.
+    :param task_id: the task id to store.
+    :param reward_key: info key holding the task reward, if the training reward differs.
+    :param chunk_size: steps per chunk (the logger's memory is one chunk).
+    :param metadata: extra JSON-serialisable information for the manifest.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        task_id: int | None = None,
+        reward_key: str | None = None,
+        chunk_size: int = 50_000,
+        metadata: dict[str, Any] | None = None,
+        verbose: int = 0,
+    ) -> None:
+        super().__init__(verbose)
+        self.path = Path(path)
+        self.task_id = task_id
+        self.reward_key = reward_key
+        self.chunk_size = chunk_size
+        self.metadata = metadata
+        self.writer: RolloutWriter | None = None
+        self._vecnorm: VecNormalize | None = None
+
+    def _init_callback(self) -> None:
+        assert self.training_env is not None
+        venv = self.training_env
+        self._vecnorm = _find_vecnormalize(venv)
+        meta = {"algorithm": type(self.model).__name__, **(self.metadata or {})}
+        shape = venv.observation_space.shape
+        if shape is None:
+            raise ValueError(f"RolloutLogger supports array observations only, got {venv.observation_space}")
+        self.writer = RolloutWriter(self.path, self.task_id, shape, venv.num_envs, self.chunk_size, meta)
+
+    def _raw(self, obs: np.ndarray) -> np.ndarray:
+        return self._vecnorm.unnormalize_obs(obs) if self._vecnorm is not None else obs  # type: ignore[return-value]
+
+    def _on_training_start(self) -> None:
+        assert self.writer is not None
+        last = self.model._last_obs  # the first observations of the episodes about to run
+        if self._vecnorm is not None:
+            last = self._vecnorm.get_original_obs()
+        self.writer.start_episodes(np.asarray(last))
+
+    def _on_step(self) -> bool:
+        assert self.writer is not None
+        infos = self.locals["infos"]
+        dones = self.locals["dones"]
+        if self._vecnorm is not None:
+            next_obs = self._vecnorm.get_original_obs()
+        else:
+            next_obs = self.locals["new_obs"]
+        produced = np.array(next_obs, dtype=np.float32, copy=True)
+        truncated = np.zeros(len(dones), dtype=bool)
+        for i in np.flatnonzero(dones):
+            info = infos[i]
+            if info.get("terminal_observation") is not None:
+                terminal = np.asarray(info["terminal_observation"])
+                produced[i] = self._raw(terminal) if self._vecnorm is not None else terminal
+            truncated[i] = bool(info.get("TimeLimit.truncated", False))
+        rewards = self._task_rewards(infos)
+        terminated = np.logical_and(dones, ~truncated)
+        self.writer.add(produced, rewards, terminated, truncated, next_obs=np.asarray(next_obs))
+        return True
+
+    def _task_rewards(self, infos: list[dict[str, Any]]) -> np.ndarray:
+        if self.reward_key is not None:
+            try:
+                return np.array([float(info[self.reward_key]) for info in infos], dtype=np.float32)
+            except KeyError:
+                raise ValueError(
+                    f"RolloutLogger(reward_key={self.reward_key!r}): the env's info has no such key"
+                ) from None
+        if all("extrinsic_reward" in info for info in infos):
+            return np.array([float(info["extrinsic_reward"]) for info in infos], dtype=np.float32)
+        if self._vecnorm is not None:
+            return np.asarray(self._vecnorm.get_original_reward(), dtype=np.float32)
+        return np.array(self.locals["rewards"], dtype=np.float32, copy=True)
+
+    def _on_training_end(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
+
+
+# -------------------------------------------------------------------- reading
+
+
+def read_manifest(path: str | Path) -> dict[str, Any]:
+    """Read and check a task log's manifest.
+
+    :raises FileNotFoundError: no manifest in ``path``.
+    :raises FormatError: not one of our logs, or an unknown format version.
+    """
+    path = Path(path)
+    file = path / MANIFEST
+    if not file.is_file():
+        raise FileNotFoundError(f"{path} is not a rollout log folder (no {MANIFEST})")
+    try:
+        manifest = json.loads(file.read_text())
+    except json.JSONDecodeError as exc:
+        raise FormatError(f"{file} is not a rollout log manifest ({exc})") from None
+    if not isinstance(manifest, dict) or manifest.get("format") != LOG_FORMAT:
+        raise FormatError(f"{file} is not a rollout log manifest of sb3-latent-bonus")
+    if manifest.get("format_version") != LOG_FORMAT_VERSION:
+        raise FormatError(
+            f"{file} has format version {manifest.get('format_version')!r}; this release reads {LOG_FORMAT_VERSION}"
+        )
+    return manifest
+
+
+@dataclass(frozen=True)
+class TaskLog:
+    """One task's steps, loaded: ``obs (n, *shape)`` and ``reward (n,)`` plus episode data."""
+
+    task_id: int | None
+    path: Path
+    obs: np.ndarray
+    reward: np.ndarray
+    episode: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.reward)
+
+    @property
+    def rewarded_fraction(self) -> float:
+        return float((self.reward > 0).mean()) if len(self.reward) else 0.0
+
+    def __repr__(self) -> str:
+        return (
+            f"TaskLog(task_id={self.task_id}, n_steps={self.n_steps}, obs_shape={self.obs.shape[1:]}, "
+            f"rewarded={self.rewarded_fraction:.2%})"
+        )
+
+
+def load_task_log(path: str | Path) -> TaskLog:
+    """Load every chunk the manifest of ``path`` lists."""
+    path = Path(path)
+    manifest = read_manifest(path)
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("obs", "reward", "episode", "terminated", "truncated")}
+    for chunk in manifest["chunks"]:
+        with np.load(path / chunk["file"], allow_pickle=False) as data:
+            for key in parts:
+                parts[key].append(data[key])
+    shape = tuple(manifest["obs_shape"])
+    if not manifest["chunks"]:
+        return TaskLog(
+            manifest["task_id"],
+            path,
+            np.zeros((0, *shape), np.float32),
+            np.zeros(0, np.float32),
+            np.zeros(0, np.int64),
+            np.zeros(0, bool),
+            np.zeros(0, bool),
+        )
+    arrays = {k: np.concatenate(v) for k, v in parts.items()}
+    return TaskLog(manifest["task_id"], path, **arrays)
+
+
+class PriorTaskDataset:
+    """The logs of one or many prior tasks, for training the reward encoder.
+
+    :param paths: task log folders (each written by :class:`RolloutLogger` or
+        :class:`RolloutWriter`), or one folder holding such folders.
+    :param require_rewards: a task with no rewarded step raises (``True``, default) or only
+        warns (``False``): its head would learn that reward is always 0.
+
+    >>> # PriorTaskDataset(["logs/task_0", "logs/task_1"]).sample(64, task=0)
+    """
+
+    def __init__(self, paths: str | Path | Sequence[str | Path], require_rewards: bool = True) -> None:
+        if isinstance(paths, (str, Path)):
+            root = Path(paths)
+            paths = [root] if (root / MANIFEST).exists() else sorted(p.parent for p in root.glob(f"*/{MANIFEST}"))
+            if not paths:
+                raise FileNotFoundError(f"no rollout logs in {root}")
+        if len(paths) == 0:
+            raise ValueError("PriorTaskDataset needs at least one task log folder, got none")
+        self.tasks: list[TaskLog] = [load_task_log(p) for p in paths]
+        first = self.tasks[0]
+        for t in self.tasks[1:]:
+            if t.obs.shape[1:] != first.obs.shape[1:]:
+                raise ValueError(
+                    f"task logs have different observation shapes: {t.path} (task {t.task_id}) has "
+                    f"{t.obs.shape[1:]}, {first.path} (task {first.task_id}) has {first.obs.shape[1:]}"
+                )
+        for t in self.tasks:
+            if t.n_steps == 0:
+                raise ValueError(f"task log {t.path} (task {t.task_id}) is empty")
+            if not (t.reward > 0).any():
+                message = (
+                    f"task log {t.path} (task {t.task_id}) has no rewarded step: its head can only learn "
+                    "'reward is always 0'; train the prior task longer or use a shaped training reward"
+                )
+                if require_rewards:
+                    raise ValueError(message)
+                import warnings
+
+                warnings.warn(message, stacklevel=2)
+
+    @property
+    def n_tasks(self) -> int:
+        return len(self.tasks)
+
+    @property
+    def obs_shape(self) -> tuple[int, ...]:
+        return tuple(self.tasks[0].obs.shape[1:])
+
+    @property
+    def task_ids(self) -> list[int | None]:
+        return [t.task_id for t in self.tasks]
+
+    def sample(
+        self, batch_size: int, task: int, rng: np.random.Generator | None = None, rewarded_fraction: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """A batch ``(obs, reward)`` of task number ``task`` (0-based position, not id).
+
+        :param rewarded_fraction: at least this fraction of the batch is drawn from the task's
+            rewarded steps (oversampling against the sparse-reward imbalance).
+        """
+        rng = rng or np.random.default_rng()
+        log = self.tasks[task]
+        n_pos = int(round(batch_size * rewarded_fraction))
+        idx = rng.integers(0, log.n_steps, size=batch_size - n_pos)
+        if n_pos:
+            rewarded = np.flatnonzero(log.reward > 0)
+            if len(rewarded):
+                idx = np.concatenate([idx, rng.choice(rewarded, size=n_pos)])
+            else:
+                idx = np.concatenate([idx, rng.integers(0, log.n_steps, size=n_pos)])
+        return log.obs[idx], log.reward[idx]
+
+    def __repr__(self) -> str:
+        steps = [t.n_steps for t in self.tasks]
+        rewarded = [t.rewarded_fraction for t in self.tasks]
+        return (
+            f"PriorTaskDataset(n_tasks={self.n_tasks}, obs_shape={self.obs_shape}, steps={sum(steps)} "
+            f"({min(steps)}-{max(steps)} per task), rewarded={min(rewarded):.1%}-{max(rewarded):.1%})"
+        )

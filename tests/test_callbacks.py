@@ -1,0 +1,173 @@
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sb3_contrib import TRPO
+from stable_baselines3 import A2C, PPO
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
+from toy_envs import CounterEnv
+
+from sb3_latent_bonus import (
+    ActionEntropyBonusCallback,
+    BonusCheckpointCallback,
+    BonusModel,
+    LatentEntropyBonusWrapper,
+    VAERetrainCallback,
+    VecLatentEntropyBonus,
+    find_bonus_models,
+)
+from sb3_latent_bonus.callbacks import save_bonus_beside
+
+# CounterEnv(length=5): every episode's task return is exactly 1 (reward 1 at t == 3).
+TASK_RETURN = 1.0
+
+
+def _ppo(env: object, **kwargs: object) -> PPO:
+    return PPO("MlpPolicy", env, n_steps=20, batch_size=20, n_epochs=1, seed=0, device="cpu", **kwargs)  # type: ignore[arg-type]
+
+
+def _returns(algo: object) -> list[float]:
+    return [ep["r"] for ep in algo.ep_info_buffer]  # type: ignore[attr-defined]
+
+
+def test_monitor_inside_the_gym_wrapper_reports_the_task_return() -> None:
+    env = LatentEntropyBonusWrapper(CounterEnv(), beta=10.0)
+    algo = _ppo(env).learn(60, callback=VAERetrainCallback())
+    assert _returns(algo) and set(_returns(algo)) == {TASK_RETURN}
+    env.training = False
+    mean, _ = evaluate_policy(algo, env, n_eval_episodes=3)
+    assert mean == TASK_RETURN
+
+
+def test_monitor_outside_the_gym_wrapper_reports_the_task_return_with_the_callback() -> None:
+    env = Monitor(LatentEntropyBonusWrapper(CounterEnv(), beta=10.0, monitor=False))
+    algo = _ppo(env).learn(60, callback=VAERetrainCallback())
+    assert model_bonus_given(algo)
+    assert _returns(algo) and set(_returns(algo)) == {TASK_RETURN}
+
+
+def model_bonus_given(algo: PPO) -> bool:
+    assert algo.env is not None
+    return all(m.iteration >= 2 for m in find_bonus_models(algo.env))
+
+
+@pytest.mark.parametrize("order", ["vecmonitor_outside", "monitor_inside"])
+def test_vec_wrapper_and_monitors_report_the_task_return(order: str) -> None:
+    if order == "monitor_inside":
+        venv = VecLatentEntropyBonus(make_vec_env(CounterEnv, n_envs=2), beta=10.0, scoring="step")
+    else:
+        venv = VecMonitor(VecLatentEntropyBonus(DummyVecEnv([CounterEnv] * 2), beta=10.0, scoring="step"))
+    algo = _ppo(venv).learn(80, callback=VAERetrainCallback())
+    assert model_bonus_given(algo)
+    assert _returns(algo) and set(_returns(algo)) == {TASK_RETURN}
+
+
+def test_callback_logs_the_bonus_and_vae_keys(tmp_path: Path) -> None:
+    venv = VecLatentEntropyBonus(make_vec_env(CounterEnv, n_envs=2), beta=0.5)
+    algo = _ppo(venv)
+    algo.set_logger(configure(str(tmp_path / "log"), ["csv"]))
+    algo.learn(120, callback=VAERetrainCallback())
+    import csv
+
+    with open(tmp_path / "log" / "progress.csv") as f:
+        rows = list(csv.DictReader(f))
+    keys = set(rows[-1])
+    for key in ("bonus/mean", "bonus/std", "bonus/beta", "vae/loss", "vae/n_latents", "bonus/extrinsic_ep_rew_mean"):
+        assert key in keys, key
+    assert float(rows[-1]["vae/n_latents"]) == 40
+    assert float(rows[-1]["bonus/extrinsic_ep_rew_mean"]) == TASK_RETURN
+    assert float(rows[0]["bonus/mean"]) == 0.0  # the first rollout had no VAE yet
+    assert float(rows[-1]["bonus/std"]) > 0.0
+
+
+def test_callback_without_a_bonus_wrapper_raises() -> None:
+    with pytest.raises(ValueError, match="no bonus wrapper in the training env"):
+        _ppo(make_vec_env(CounterEnv, n_envs=1)).learn(20, callback=VAERetrainCallback())
+
+
+def test_gym_wrapper_in_subprocess_workers_is_refused_with_advice() -> None:
+    venv = make_vec_env(
+        CounterEnv,
+        n_envs=2,
+        vec_env_cls=SubprocVecEnv,
+        vec_env_kwargs={"start_method": "fork"},
+        wrapper_class=LatentEntropyBonusWrapper,
+        wrapper_kwargs={"beta": 0.1},
+    )
+    try:
+        with pytest.raises(ValueError, match=r"worker processes of SubprocVecEnv.*VecLatentEntropyBonus\(venv"):
+            _ppo(venv).learn(20, callback=VAERetrainCallback())
+    finally:
+        venv.close()
+
+
+def test_rollout_scoring_needs_an_on_policy_algorithm() -> None:
+    from stable_baselines3 import SAC
+
+    venv = VecLatentEntropyBonus(DummyVecEnv([CounterEnv]), beta=0.1, scoring="rollout")
+    algo = SAC("MlpPolicy", venv, learning_starts=5, seed=0, device="cpu")
+    with pytest.raises(ValueError, match=r"scoring='rollout'\) needs an on-policy algorithm"):
+        algo.learn(10, callback=VAERetrainCallback())
+
+
+def test_off_policy_algorithms_get_the_per_step_bonus() -> None:
+    from stable_baselines3 import SAC
+
+    venv = VecLatentEntropyBonus(DummyVecEnv([CounterEnv]), beta=0.1)
+    algo = SAC("MlpPolicy", venv, learning_starts=5, train_freq=5, seed=0, device="cpu")
+    algo.learn(30, callback=VAERetrainCallback())
+    assert not venv.deferred
+    assert venv.bonus_model.iteration >= 2  # SAC's collect_rollouts also ends rollouts
+
+
+def test_save_load_resume_continues_with_the_same_bonus(tmp_path: Path) -> None:
+    venv = VecLatentEntropyBonus(make_vec_env(CounterEnv, n_envs=2), beta=0.5)
+    algo = _ppo(venv).learn(80, callback=VAERetrainCallback())  # 2 rollouts of 2 x 20 steps
+    algo.save(tmp_path / "model.zip")
+    (path,) = save_bonus_beside(tmp_path / "model.zip", venv)
+    assert path.name == "model_bonus.pt"
+    resumed_env = VecLatentEntropyBonus.load(path, make_vec_env(CounterEnv, n_envs=2))
+    assert resumed_env.bonus_model.iteration == venv.bonus_model.iteration == 2
+    obs = np.random.default_rng(0).uniform(0, 1, size=(5, 2))
+    np.testing.assert_array_equal(resumed_env.bonus_model.bonus(obs)[0], venv.bonus_model.bonus(obs)[0])
+    resumed = PPO.load(tmp_path / "model.zip", env=resumed_env, device="cpu")
+    resumed.learn(40, callback=VAERetrainCallback(), reset_num_timesteps=False)
+    assert resumed_env.bonus_model.iteration == 3
+
+
+def test_checkpoint_callback_saves_model_and_bonus_together(tmp_path: Path) -> None:
+    venv = VecLatentEntropyBonus(make_vec_env(CounterEnv, n_envs=1), beta=0.5)
+    ckpt = BonusCheckpointCallback(save_freq=20, save_path=str(tmp_path), name_prefix="run")
+    _ppo(venv).learn(40, callback=[VAERetrainCallback(), ckpt])
+    files = sorted(os.listdir(tmp_path))
+    assert files == ["run_20_steps.zip", "run_40_steps.zip", "run_bonus_20_steps.pt", "run_bonus_40_steps.pt"]
+    assert BonusModel.load(tmp_path / "run_bonus_40_steps.pt").iteration == 1
+
+
+@pytest.mark.parametrize(
+    ("algo_cls", "kwargs"), [(PPO, {"batch_size": 16}), (A2C, {}), (TRPO, {"batch_size": 16})], ids=["PPO", "A2C", "TRPO"]
+)
+def test_action_entropy_bonus_reaches_the_buffer(algo_cls: type, kwargs: dict) -> None:
+    beta = 0.1
+    seen: list[tuple[np.ndarray, np.ndarray]] = []
+
+    class Spy(ActionEntropyBonusCallback):
+        def _on_step(self) -> bool:
+            before = self.locals["rewards"].copy()
+            ok = super()._on_step()
+            seen.append((before, self.locals["rewards"].copy(), self.locals["log_probs"].numpy().copy()))
+            return ok
+
+    env = make_vec_env(lambda: CounterEnv(length=1000), n_envs=2)
+    algo = algo_cls("MlpPolicy", env, n_steps=8, seed=0, device="cpu", **kwargs)
+    algo.learn(16, callback=Spy(beta=beta))
+    for before, after, log_probs in seen:
+        np.testing.assert_allclose(after, before - beta * log_probs, rtol=1e-6)
+    np.testing.assert_allclose(algo.rollout_buffer.rewards[-1], seen[-1][1], rtol=1e-6)

@@ -1,0 +1,172 @@
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+from toy_envs import CounterEnv, DictEnv, NaNEnv
+
+from sb3_latent_bonus import (
+    BonusModel,
+    IdentityFeatures,
+    LatentEntropyBonusWrapper,
+    SliceFeatures,
+    VAERetrainCallback,
+    VecLatentEntropyBonus,
+)
+
+
+def _fitted(fm: Any = None, **kwargs: Any) -> BonusModel:
+    model = BonusModel(fm or IdentityFeatures(2), **kwargs)
+    rng = np.random.default_rng(0)
+    model.bonus(np.column_stack([rng.uniform(0, 0.5, 256), np.full(256, 0.5)]))
+    model.fit()
+    return model
+
+
+def test_gym_wrapper_bonus_is_beta_times_neg_elbo_of_the_produced_observation() -> None:
+    model = _fitted(beta=0.2)
+    env = LatentEntropyBonusWrapper(CounterEnv(), bonus_model=model)
+    env.reset(seed=0)
+    for t in range(1, 5):
+        std = model.normalizer.std
+        obs, reward, _, _, info = env.step(np.zeros(1, np.float32))
+        expected = 0.2 * model.density.neg_elbo(obs[None].astype(np.float64))[0] / std
+        assert info["exploration_bonus"] == pytest.approx(expected, rel=1e-12)
+        assert info["extrinsic_reward"] == (1.0 if t == 3 else 0.0)  # untouched task reward
+        assert reward == pytest.approx(info["extrinsic_reward"] + expected, rel=1e-12)
+
+
+def test_gym_wrapper_puts_a_monitor_inside_so_returns_stay_extrinsic() -> None:
+    env = LatentEntropyBonusWrapper(CounterEnv(length=5), bonus_model=_fitted(beta=5.0))
+    assert isinstance(env.env, Monitor)
+    env.reset(seed=0)
+    for _ in range(5):
+        _, reward, _, truncated, info = env.step(np.zeros(1, np.float32))
+    assert truncated
+    assert info["episode"]["r"] == 1.0  # the task return, though the rewards held the bonus
+    assert info["extrinsic_episode"] == {"r": 1.0, "l": 5}
+    assert LatentEntropyBonusWrapper(Monitor(CounterEnv()), beta=0.1).env.__class__ is Monitor
+
+
+def test_vec_wrapper_uses_the_terminal_observation_at_episode_ends() -> None:
+    model = _fitted(beta=1.0)
+    venv = VecLatentEntropyBonus(DummyVecEnv([lambda: CounterEnv(length=3)]), bonus_model=model, scoring="step")
+    venv.reset()
+    for _ in range(3):
+        obs, rewards, dones, infos = venv.step(np.zeros((1, 1), np.float32))
+    assert dones[0]
+    terminal = infos[0]["terminal_observation"]
+    np.testing.assert_array_equal(terminal, np.float32([0.3, 0.5]))
+    np.testing.assert_array_equal(obs[0], np.float32([0.0, 0.5]))  # the next episode's first observation
+    std = model.normalizer.std
+    expected = model.density.neg_elbo(terminal[None].astype(np.float64))[0] / std
+    reset_bonus = model.density.neg_elbo(obs[:1].astype(np.float64))[0] / std
+    assert abs(expected - reset_bonus) > 1e-3  # the two candidates differ, so the check means something
+    assert infos[0]["exploration_bonus"] == pytest.approx(expected, rel=1e-6)
+    assert infos[0]["extrinsic_reward"] == 1.0  # t == 3 is the rewarded step
+    assert rewards[0] == pytest.approx(1.0 + expected, rel=1e-6)
+
+
+def test_vec_wrapper_batches_all_envs_in_one_call() -> None:
+    calls = []
+    model = _fitted(beta=1.0)
+    original = model.bonus
+
+    def spy(obs: np.ndarray) -> Any:
+        calls.append(obs.shape)
+        return original(obs)
+
+    model.bonus = spy  # type: ignore[method-assign]
+    venv = VecLatentEntropyBonus(DummyVecEnv([CounterEnv] * 4), bonus_model=model, scoring="step")
+    venv.reset()
+    venv.step(np.zeros((4, 1), np.float32))
+    assert calls == [(4, 2)]
+
+
+def test_vec_wrapper_must_sit_below_vecnormalize() -> None:
+    venv = VecNormalize(DummyVecEnv([CounterEnv]))
+    with pytest.raises(ValueError, match=r"VecNormalize\(VecLatentEntropyBonus\(venv"):
+        VecLatentEntropyBonus(venv, beta=0.1)
+
+
+def test_unsupported_observation_spaces_are_named() -> None:
+    with pytest.raises(ValueError, match="flat Box observation spaces only, got Dict"):
+        VecLatentEntropyBonus(DummyVecEnv([DictEnv]), beta=0.1)
+    with pytest.raises(ValueError, match="flat Box observation spaces only"):
+        LatentEntropyBonusWrapper(DictEnv(), beta=0.1)
+
+
+def test_feature_map_for_another_observation_size_fails_at_wrap_time() -> None:
+    with pytest.raises(ValueError, match="size 18, but the env's observations have size 2"):
+        LatentEntropyBonusWrapper(CounterEnv(), encoder=SliceFeatures([0, 1], obs_dim=18))
+
+
+def test_negative_beta_is_refused() -> None:
+    with pytest.raises(ValueError, match="beta must be a finite number >= 0"):
+        LatentEntropyBonusWrapper(CounterEnv(), beta=-0.1)
+
+
+def test_nan_observations_raise() -> None:
+    env = LatentEntropyBonusWrapper(NaNEnv(), beta=0.1)
+    env.reset(seed=0)
+    env.step(np.zeros(1, np.float32))
+    with pytest.raises(ValueError, match="NaN or inf"):
+        env.step(np.zeros(1, np.float32))
+
+
+def test_encoder_argument_forms() -> None:
+    assert isinstance(LatentEntropyBonusWrapper(CounterEnv()).bonus_model.feature_map, IdentityFeatures)
+    fm = LatentEntropyBonusWrapper(CounterEnv(), encoder=slice(0, 1)).bonus_model.feature_map
+    assert isinstance(fm, SliceFeatures) and fm.indices.tolist() == [0]
+    with pytest.raises(ValueError, match="encoder must be"):
+        LatentEntropyBonusWrapper(CounterEnv(), encoder=3.5)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="scoring must be one of"):
+        VecLatentEntropyBonus(DummyVecEnv([CounterEnv]), scoring="sometimes")
+
+
+def test_freeze_flag_on_the_wrappers() -> None:
+    model = _fitted()
+    env = LatentEntropyBonusWrapper(CounterEnv(), bonus_model=model)
+    env.training = False
+    env.reset(seed=0)
+    env.step(np.zeros(1, np.float32))
+    assert model.n_pending == 0 and not env.training
+
+
+@pytest.mark.parametrize("scoring", ["rollout", "step"])
+def test_rollout_k_is_scored_by_the_vae_fitted_on_rollout_k_minus_1(scoring: str) -> None:
+    venv = VecLatentEntropyBonus(DummyVecEnv([lambda: CounterEnv(length=1000)] * 2), beta=0.5, scoring=scoring)
+    model = venv.bonus_model
+    snapshots: list[dict[str, Any]] = []
+    rewards: list[np.ndarray] = []
+    observations: list[np.ndarray] = []
+    original_fit = model.fit
+
+    def fit_spy() -> Any:
+        # called by VAERetrainCallback after the rollout was scored: snapshot what scored it
+        snapshots.append({"state": model.state_dict(), "fitted": model.density.n_fits > 0})
+        rewards.append(algo.rollout_buffer.rewards.copy())
+        observations.append(np.concatenate([p[0] for p in model._pending]))
+        return original_fit()
+
+    model.fit = fit_spy  # type: ignore[method-assign]
+    algo = PPO("MlpPolicy", venv, n_steps=8, batch_size=16, n_epochs=1, seed=0, device="cpu")
+    algo.learn(48, callback=VAERetrainCallback())
+    assert len(snapshots) == 3 and model.iteration == 3
+    for k in (0, 1, 2):
+        before = BonusModel.from_state_dict(snapshots[k]["state"])
+        z = observations[k].astype(np.float64)
+        if k == 0:
+            assert not snapshots[0]["fitted"]
+            expected = np.zeros(len(z))  # no VAE before the first refit: no bonus
+        else:
+            expected = 0.5 * before.density.neg_elbo(z) / before.normalizer.std
+        extrinsic = (np.round(z[:, 0] * 10) == 3).astype(np.float64)
+        np.testing.assert_allclose(rewards[k].reshape(-1), (extrinsic + expected).astype(np.float32), rtol=1e-5)
