@@ -55,6 +55,130 @@ def cmd_env_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _parse_factors(text: str) -> dict[str, slice]:
+    """``"o_0=0:2,pusher=14:16"`` -> {"o_0": slice(0, 2), "pusher": slice(14, 16)}."""
+    out = {}
+    for part in text.split(","):
+        try:
+            name, rng = part.split("=")
+            start, stop = (int(v) for v in rng.split(":"))
+        except ValueError:
+            raise CLIError(f"--factors: expected NAME=START:STOP[,NAME=START:STOP...], got {part!r}") from None
+        out[name.strip()] = slice(start, stop)
+    return out
+
+
+def cmd_collect(args: argparse.Namespace) -> int:
+    """Solve N prior tasks of the pusher family and log every visited state with its task reward."""
+    from sb3_latent_bonus.collect import collect_prior_tasks
+
+    split = task_split(args.tasks, 0, offset=args.offset)
+    t0 = time.perf_counter()
+    print(f"collecting {len(split.prior)} prior tasks ({args.method}, {args.steps or 'default'} steps each) into {args.out}")
+
+    def report(r: object) -> None:
+        print(
+            f"  task {r.task_id:>4d}: {r.n_steps:>7d} steps, {r.rewarded_fraction:6.2%} rewarded"  # type: ignore[attr-defined]
+            f"  ({r.seconds:.0f} s)",  # type: ignore[attr-defined]
+            flush=True,
+        )
+
+    results = collect_prior_tasks(
+        args.out,
+        split.prior,
+        steps_per_task=args.steps,
+        method=args.method,
+        n_jobs=args.jobs,
+        seed=args.seed,
+        progress=report,
+        randomize_distractors=not args.fixed_layout,
+    )
+    mean = sum(r.rewarded_fraction for r in results) / len(results)
+    print(f"done in {time.perf_counter() - t0:.0f} s; mean rewarded fraction {mean:.2%}; summary: {Path(args.out) / 'collect_summary.json'}")
+    return 0
+
+
+def cmd_train_encoder(args: argparse.Namespace) -> int:
+    """Train the multi-headed reward encoder on a prior-task dataset."""
+    from sb3_latent_bonus.data import PriorTaskDataset
+    from sb3_latent_bonus.encoder import plot_history, train_encoder
+
+    dataset = PriorTaskDataset(args.data)
+    print(dataset)
+    inputs = None
+    if args.inputs != "all":
+        n = dataset.obs_shape[0]
+        if args.inputs == "no-goal":
+            inputs = list(range(n - 2))
+        else:
+            inputs = [i for part in args.inputs.split(",") for i in _index_range(part, n)]
+    net, history = train_encoder(
+        dataset,
+        latent_dim=args.latent_dim,
+        input_indices=inputs,
+        epochs=args.epochs,
+        steps_per_epoch=args.steps_per_epoch,
+        seed=args.seed,
+        progress=True,
+    )
+    out = Path(args.out)
+    net.save(out)
+    png = plot_history(history, out.with_suffix(".loss.png"))
+    print(f"trained in {history.seconds:.0f} s, best epoch {history.best_epoch + 1}, val loss {min(history.val_loss):.5f}")
+    print(f"encoder: {out}\nloss curves: {png}")
+    return 0
+
+
+def _index_range(part: str, n: int) -> list[int]:
+    try:
+        if ":" in part:
+            a, b = part.split(":")
+            return list(range(int(a), int(b)))
+        return [int(part)]
+    except ValueError:
+        raise CLIError(f"--inputs: expected 'all', 'no-goal' or indices like 0:16,18, got {part!r}") from None
+
+
+def cmd_inspect_encoder(args: argparse.Namespace) -> int:
+    """Measure which state factors move z: sensitivity shares and probe R^2 (two views)."""
+    import numpy as np
+
+    from sb3_latent_bonus.data import PriorTaskDataset
+    from sb3_latent_bonus.encoder import MultiHeadRewardNet, split_indices
+    from sb3_latent_bonus.envs import ObjectPusherEnv
+    from sb3_latent_bonus.inspect_encoder import (
+        inspect_feature_map,
+        plot_report,
+        pusher_new_task_states,
+        reward_quality,
+    )
+
+    net = MultiHeadRewardNet.load(args.encoder)
+    dataset = PriorTaskDataset(args.data)
+    fraction = float(net.extra.get("val_fraction", 0.1))
+    _, val = split_indices(dataset, fraction, int(net.extra.get("split_seed", 0)))
+    states = np.concatenate([log.obs[idx] for log, idx in zip(dataset.tasks, val)])
+    if args.factors:
+        factors = _parse_factors(args.factors)
+        new_states = [log.obs for log in PriorTaskDataset(args.new_data).tasks] if args.new_data else []
+    else:
+        n_objects = (dataset.obs_shape[0] - 4) // 2
+        factors = ObjectPusherEnv.observation_factors(n_objects)
+        if args.new_data:
+            new_states = [log.obs for log in PriorTaskDataset(args.new_data, require_rewards=False).tasks]
+        else:
+            new_states = pusher_new_task_states(task_split(0, args.new_tasks).new, seed=args.seed)
+    report = inspect_feature_map(net.feature_map(), states, factors, new_states, seed=args.seed)
+    report.reward = reward_quality(net, dataset, val)
+    png = plot_report(report, args.png or Path(args.encoder).with_suffix(".inspect.png"))
+    if args.json:
+        print(json.dumps(report.to_dict(), indent=1))
+    else:
+        print(report.table())
+        print(f"figure: {png}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``sb3-latent-bonus``."""
     parser = argparse.ArgumentParser(
@@ -72,6 +196,40 @@ def build_parser() -> argparse.ArgumentParser:
     env_demo.add_argument("--episodes", type=_positive_int, default=100, help="random episodes per task (default: 100)")
     env_demo.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     env_demo.set_defaults(func=cmd_env_demo)
+
+    collect = sub.add_parser("collect", help="solve N prior tasks and log their rollouts", description=cmd_collect.__doc__)
+    collect.add_argument("--out", default="runs/prior", help="dataset folder (default: runs/prior)")
+    collect.add_argument("--tasks", type=_positive_int, default=10, help="number of prior tasks (default: 10)")
+    collect.add_argument("--offset", type=int, default=0, help="first prior-task id (default: 0)")
+    collect.add_argument("--method", choices=["ppo", "scripted"], default="ppo", help="how tasks are solved (default: ppo)")
+    collect.add_argument("--steps", type=_positive_int, default=None, help="steps per task (default: 120k ppo, 60k scripted)")
+    collect.add_argument("--jobs", type=_positive_int, default=None, help="parallel processes (default: CPU count)")
+    collect.add_argument("--fixed-layout", action="store_true", help="keep each task's distractor layout fixed")
+    collect.add_argument("--seed", type=int, default=0)
+    collect.set_defaults(func=cmd_collect)
+
+    train = sub.add_parser("train-encoder", help="train the multi-headed reward encoder", description=cmd_train_encoder.__doc__)
+    train.add_argument("data", help="prior-task dataset folder (from collect)")
+    train.add_argument("--out", default="runs/encoder.pt", help="encoder file (default: runs/encoder.pt)")
+    train.add_argument("--latent-dim", type=_positive_int, default=4, help="size p of z (default: 4)")
+    train.add_argument(
+        "--inputs", default="no-goal", help="observation entries the encoder reads: all, no-goal (default) or 0:16,18"
+    )
+    train.add_argument("--epochs", type=_positive_int, default=30)
+    train.add_argument("--steps-per-epoch", type=_positive_int, default=200)
+    train.add_argument("--seed", type=int, default=0)
+    train.set_defaults(func=cmd_train_encoder)
+
+    insp = sub.add_parser("inspect-encoder", help="measure which state factors z encodes", description=cmd_inspect_encoder.__doc__)
+    insp.add_argument("encoder", help="encoder file (from train-encoder)")
+    insp.add_argument("data", help="the prior-task dataset it was trained on (its validation split is used)")
+    insp.add_argument("--new-data", default=None, help="rollout logs of held-out new tasks (default: scripted rollouts)")
+    insp.add_argument("--new-tasks", type=_positive_int, default=5, help="new tasks to roll out (default: 5)")
+    insp.add_argument("--factors", default=None, help="NAME=START:STOP,... (default: the pusher's factors)")
+    insp.add_argument("--png", default=None, help="figure path (default: beside the encoder)")
+    insp.add_argument("--json", action="store_true", help="print a JSON object with one entry per factor")
+    insp.add_argument("--seed", type=int, default=0)
+    insp.set_defaults(func=cmd_inspect_encoder)
     return parser
 
 

@@ -1,0 +1,251 @@
+"""Collect prior-task logs on the pusher family: solve each prior task, log what was visited.
+
+The paper assumes the prior tasks were solved and their training logs kept. Two documented ways
+to get them here:
+
+- ``method="ppo"`` (default, the paper's premise): train SB3 PPO on each prior task with a
+  dense shaping reward, ``-(d(pusher, o) + d(o, goal))`` scaled by ``shaping_scale``, added to
+  the sparse task reward; :class:`~sb3_latent_bonus.data.RolloutLogger` logs every visited state
+  with the *sparse task reward* (``info["task_reward"]``) as the regression target. About a
+  minute per 120k-step task on one core.
+- ``method="scripted"``: a noisy scripted pushing controller
+  (:class:`~sb3_latent_bonus.envs.scripted.ScriptedPusher`), logged with the same writer: a
+  few seconds per task, more rewarded states.
+
+Both vary the layout of the other objects every episode by default (``randomize_distractors``):
+with a fixed layout per task the encoder learns the layout as a task label.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from sb3_latent_bonus.data import RolloutWriter, load_task_log
+from sb3_latent_bonus.envs.object_pusher import ObjectPusherEnv
+from sb3_latent_bonus.envs.scripted import ScriptedPusher
+
+COLLECT_METHODS = ("ppo", "scripted")
+
+
+class DenseShapingWrapper(gym.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.ndarray]):
+    """Adds ``-scale * (d(pusher, o) + d(o, goal))`` to the pusher's sparse reward.
+
+    The task reward stays in ``info["task_reward"]`` (what the logs record). Only for solving
+    prior tasks; the method itself never sees a shaped reward.
+
+    :param env: an :class:`ObjectPusherEnv` (possibly wrapped).
+    :param scale: weight of the shaping term.
+    """
+
+    def __init__(self, env: gym.Env, scale: float = 0.1) -> None:
+        super().__init__(env)
+        base = env.unwrapped
+        if not isinstance(base, ObjectPusherEnv):
+            raise ValueError(f"DenseShapingWrapper needs an ObjectPusherEnv, got {type(base).__name__}")
+        n = base.geometry.n_objects
+        k = base.geometry.object_of_interest
+        self._o = slice(2 * k, 2 * k + 2)
+        self._p = slice(2 * n, 2 * n + 2)
+        self._g = slice(2 * n + 2, 2 * n + 4)
+        self.scale = scale
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        o, p, g = obs[self._o], obs[self._p], obs[self._g]
+        shaping = -self.scale * (float(np.linalg.norm(p - o)) + float(np.linalg.norm(o - g)))
+        info["task_reward"] = float(reward)
+        return obs, float(reward) + shaping, terminated, truncated, info
+
+
+@dataclass(frozen=True)
+class CollectResult:
+    """What collecting one prior task gave."""
+
+    task_id: int
+    path: str
+    n_steps: int
+    rewarded_fraction: float
+    seconds: float
+
+
+def _env_kwargs(task_id: int, randomize_distractors: bool, env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
+    return {"task_id": task_id, "randomize_distractors": randomize_distractors, **(env_kwargs or {})}
+
+
+def collect_task_scripted(
+    path: str | Path,
+    task_id: int,
+    steps: int = 60_000,
+    noise: float = 0.5,
+    randomize_distractors: bool = True,
+    max_episode_steps: int = 100,
+    seed: int = 0,
+    env_kwargs: dict[str, Any] | None = None,
+) -> CollectResult:
+    """Log ``steps`` steps of a noisy scripted pushing controller on one task.
+
+    The noise is drawn anew per episode in ``[0, noise]``, so some episodes push well and
+    others wander: the logs hold both rewarded and unrewarded states.
+    """
+    t0 = time.perf_counter()
+    env = ObjectPusherEnv(**_env_kwargs(task_id, randomize_distractors, env_kwargs))
+    g = env.geometry
+    rng = np.random.default_rng(seed)
+    writer = RolloutWriter(
+        path,
+        task_id,
+        env.observation_space.shape,  # type: ignore[arg-type]
+        1,
+        metadata={"method": "scripted", "noise": noise, "env_kwargs": _env_kwargs(task_id, randomize_distractors, env_kwargs)},
+    )
+    obs, _ = env.reset(seed=seed)
+    writer.start_episodes(obs[None])
+    policy = ScriptedPusher(g.object_radius, g.pusher_radius, g.n_objects, g.object_of_interest, noise, seed)
+    t = 0
+    for _ in range(steps):
+        obs, reward, terminated, _, _ = env.step(policy(obs))
+        t += 1
+        truncated = t >= max_episode_steps
+        produced = obs
+        if terminated or truncated:
+            obs, _ = env.reset()
+            policy.noise = float(rng.uniform(0, noise))
+            t = 0
+        writer.add(produced[None], np.array([reward]), np.array([terminated]), np.array([truncated]), obs[None])
+    writer.close()
+    log = load_task_log(path)
+    return CollectResult(task_id, str(path), log.n_steps, log.rewarded_fraction, time.perf_counter() - t0)
+
+
+def collect_task_ppo(
+    path: str | Path,
+    task_id: int,
+    steps: int = 120_000,
+    n_envs: int = 8,
+    shaping_scale: float = 0.1,
+    randomize_distractors: bool = True,
+    seed: int = 0,
+    env_kwargs: dict[str, Any] | None = None,
+) -> CollectResult:
+    """Train PPO on one task with a dense shaping reward; log every visited state with the
+    sparse task reward."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_latent_bonus import ENV_ID
+    from sb3_latent_bonus.data import RolloutLogger
+
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    kwargs = _env_kwargs(task_id, randomize_distractors, env_kwargs)
+    venv = make_vec_env(
+        ENV_ID,
+        n_envs=n_envs,
+        seed=seed,
+        env_kwargs=kwargs,
+        wrapper_class=DenseShapingWrapper,
+        wrapper_kwargs={"scale": shaping_scale},
+    )
+    model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, seed=seed, device="cpu")
+    logger = RolloutLogger(
+        path, task_id, reward_key="task_reward", metadata={"method": "ppo", "shaping_scale": shaping_scale, "env_kwargs": kwargs}
+    )
+    model.learn(steps, callback=logger)
+    venv.close()
+    log = load_task_log(path)
+    return CollectResult(task_id, str(path), log.n_steps, log.rewarded_fraction, time.perf_counter() - t0)
+
+
+def _collect_one(method: str, path: str, task_id: int, steps: int, seed: int, kwargs: dict[str, Any]) -> CollectResult:
+    if method == "scripted":
+        return collect_task_scripted(path, task_id, steps, seed=seed, **kwargs)
+    return collect_task_ppo(path, task_id, steps, seed=seed, **kwargs)
+
+
+def collect_prior_tasks(
+    out_dir: str | Path,
+    task_ids: Sequence[int],
+    steps_per_task: int | None = None,
+    method: str = "ppo",
+    n_jobs: int | None = None,
+    seed: int = 0,
+    progress: Callable[[CollectResult], None] | None = None,
+    **method_kwargs: Any,
+) -> list[CollectResult]:
+    """Collect the logs of ``task_ids`` into ``out_dir/task_<id>``, in parallel processes.
+
+    A task whose log is already complete is not collected again (resumable).
+
+    :param out_dir: the dataset folder (read it back with ``PriorTaskDataset(out_dir)``).
+    :param task_ids: prior-task ids (e.g. ``task_split(10, 0).prior``).
+    :param steps_per_task: steps to log per task (default 120k for ``"ppo"``, 60k for ``"scripted"``).
+    :param method: ``"ppo"`` or ``"scripted"`` (see the module docs).
+    :param n_jobs: worker processes (default: the CPU count).
+    :param seed: base seed; task ``k`` uses ``seed + k``.
+    :param progress: called with each finished task's result.
+    :param method_kwargs: passed to :func:`collect_task_ppo` or :func:`collect_task_scripted`.
+    """
+    if method not in COLLECT_METHODS:
+        raise ValueError(f"method must be one of {COLLECT_METHODS}, got {method!r}")
+    if not task_ids:
+        raise ValueError("task_ids is empty: pass at least one prior-task id")
+    steps = steps_per_task or (120_000 if method == "ppo" else 60_000)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    results: list[CollectResult] = []
+    todo = []
+    for i, task_id in enumerate(task_ids):
+        path = out / f"task_{task_id}"
+        manifest = path / "manifest.json"
+        if manifest.exists() and json.loads(manifest.read_text()).get("complete"):
+            log = load_task_log(path)
+            result = CollectResult(task_id, str(path), log.n_steps, log.rewarded_fraction, 0.0)
+            results.append(result)
+            if progress:
+                progress(result)
+            continue
+        if path.exists():
+            for f in path.iterdir():  # an interrupted log: start it again
+                f.unlink()
+        todo.append((method, str(path), task_id, steps, seed + i, method_kwargs))
+    n_jobs = max(1, min(n_jobs or os.cpu_count() or 1, len(todo) or 1))
+    if n_jobs == 1:
+        for args in todo:
+            result = _collect_one(*args)
+            results.append(result)
+            if progress:
+                progress(result)
+    else:
+        with ProcessPoolExecutor(n_jobs) as pool:
+            futures = [pool.submit(_collect_one, *args) for args in todo]
+            for future in as_completed(futures):
+                result = future.result()
+                results.append(result)
+                if progress:
+                    progress(result)
+    order = {t: i for i, t in enumerate(task_ids)}
+    results.sort(key=lambda r: order[r.task_id])
+    summary = {
+        "method": method,
+        "steps_per_task": steps,
+        "tasks": [r.__dict__ for r in results],
+        "mean_rewarded_fraction": float(np.mean([r.rewarded_fraction for r in results])),
+    }
+    (out / "collect_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    if any(r.rewarded_fraction == 0 or math.isnan(r.rewarded_fraction) for r in results):
+        import warnings
+
+        warnings.warn("some prior tasks logged no rewarded step; train them longer", stacklevel=2)
+    return results

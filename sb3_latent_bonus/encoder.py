@@ -1,0 +1,409 @@
+"""The multi-headed reward encoder (Section 4.1 of the paper).
+
+Shared layers ``h_shared(s)`` end in a linear bottleneck ``z`` of size ``p``; one small head per
+prior task regresses that task's reward from ``z``, trained only on that task's samples. The
+frozen shared layers are the feature map of the bonus on a new task.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from sb3_latent_bonus.data import PriorTaskDataset
+from sb3_latent_bonus.features import FeatureMap, register_feature_map
+from sb3_latent_bonus.numpy_nn import NumpyMLP
+from sb3_latent_bonus.serialization import load_state, save_state
+
+ENCODER_FORMAT_VERSION = 1
+
+
+def _mlp(sizes: Sequence[int]) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for i in range(len(sizes) - 1):
+        layers.append(nn.Linear(sizes[i], sizes[i + 1]))
+        if i < len(sizes) - 2:
+            layers.append(nn.ReLU())
+    return nn.Sequential(*layers)
+
+
+class MultiHeadRewardNet(nn.Module):
+    """Shared ReLU MLP ending in a linear bottleneck ``z`` (size ``latent_dim``), then one head
+    per prior task (``latent_dim -> head_hidden -> 1``).
+
+    Input normalisation (``obs_mean``, ``obs_std``) and the statistics of ``z`` over the
+    training data (``z_mean``, ``z_std``, used to scale the feature map) are buffers of the
+    model and are saved with it.
+
+    :param obs_dim: size of the full observation.
+    :param n_tasks: number of heads.
+    :param latent_dim: size ``p`` of the bottleneck ``z``.
+    :param hidden: sizes of the shared hidden layers.
+    :param head_hidden: hidden size of each head (0: a linear head).
+    :param input_indices: the observation entries the encoder reads (``None``: all). For the
+        pusher the default pipeline leaves the goal out (see :func:`train_encoder`).
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        n_tasks: int,
+        latent_dim: int = 4,
+        hidden: Sequence[int] = (128, 128),
+        head_hidden: int = 64,
+        input_indices: Sequence[int] | None = None,
+    ) -> None:
+        super().__init__()
+        if obs_dim < 1 or n_tasks < 1 or latent_dim < 1:
+            raise ValueError(
+                f"obs_dim, n_tasks and latent_dim must be >= 1, got {obs_dim}, {n_tasks}, {latent_dim}"
+            )
+        indices = list(range(obs_dim)) if input_indices is None else [int(i) for i in input_indices]
+        if not indices or min(indices) < 0 or max(indices) >= obs_dim:
+            raise ValueError(f"input_indices must be indices of an observation of size {obs_dim}, got {input_indices}")
+        self.config: dict[str, Any] = {
+            "obs_dim": obs_dim,
+            "n_tasks": n_tasks,
+            "latent_dim": latent_dim,
+            "hidden": list(hidden),
+            "head_hidden": head_hidden,
+            "input_indices": indices,
+        }
+        self.obs_dim = obs_dim
+        self.latent_dim = latent_dim
+        #: information saved with the model: prior task ids, loss history, ...
+        self.extra: dict[str, Any] = {}
+        self.register_buffer("input_index", torch.tensor(indices, dtype=torch.long))
+        self.register_buffer("obs_mean", torch.zeros(len(indices)))
+        self.register_buffer("obs_std", torch.ones(len(indices)))
+        self.register_buffer("z_mean", torch.zeros(latent_dim))
+        self.register_buffer("z_std", torch.ones(latent_dim))
+        self.shared = _mlp([len(indices), *hidden, latent_dim])
+        head_sizes = [latent_dim, head_hidden, 1] if head_hidden else [latent_dim, 1]
+        self.heads = nn.ModuleList(_mlp(head_sizes) for _ in range(n_tasks))
+
+    def encode(self, obs: torch.Tensor) -> torch.Tensor:
+        """``z = h_shared(s)`` for a batch of raw observations ``(n, obs_dim)``."""
+        x = obs.index_select(1, self.input_index)
+        return self.shared((x - self.obs_mean) / self.obs_std)
+
+    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(z, rewards)``: rewards of every head, ``(n, n_tasks)``."""
+        z = self.encode(obs)
+        return z, torch.cat([head(z) for head in self.heads], dim=1)
+
+    def feature_map(self, scale: float = 0.5) -> EncoderFeatures:
+        """The frozen shared layers as a feature map for the bonus (see :class:`EncoderFeatures`)."""
+        return EncoderFeatures(self, scale=scale)
+
+    def save(self, path: str | Path, extra: dict[str, Any] | None = None) -> Path:
+        """One file: config, state_dict and format version (loads without unpickling code)."""
+        return save_state(
+            path,
+            "reward_encoder",
+            ENCODER_FORMAT_VERSION,
+            {"config": self.config, "state_dict": self.state_dict(), "extra": {**self.extra, **(extra or {})}},
+        )
+
+    @classmethod
+    def load(cls, path: str | Path) -> MultiHeadRewardNet:
+        """Load a file written by :meth:`save`."""
+        state = load_state(path, "reward_encoder", (ENCODER_FORMAT_VERSION,))
+        return cls.from_state(state)
+
+    @classmethod
+    def from_state(cls, state: dict[str, Any]) -> MultiHeadRewardNet:
+        net = cls(**state["config"])
+        net.load_state_dict(state["state_dict"])
+        net.extra = dict(state.get("extra", {}))
+        net.eval()
+        return net
+
+    def __repr__(self) -> str:
+        c = self.config
+        return (
+            f"MultiHeadRewardNet(obs_dim={c['obs_dim']}, inputs={len(c['input_indices'])}, n_tasks={c['n_tasks']}, "
+            f"latent_dim={c['latent_dim']}, hidden={tuple(c['hidden'])}, head_hidden={c['head_hidden']})"
+        )
+
+
+class EncoderFeatures(FeatureMap):
+    """The learned feature map: ``phi(s) = scale * (z(s) - z_mean) / z_std``.
+
+    ``z`` is standardised with its statistics over the prior-task data and scaled to
+    ``scale`` (default 0.5, about the spread of positions in the pusher's arena, so that the
+    VAE's ``decoder_std`` resolves the same distances for the learned map as for the oracle
+    ``o_0``). Runs in NumPy (float64): the bonus scores a few rows per step.
+
+    :param net: a trained :class:`MultiHeadRewardNet` (frozen: later training does not change
+        this map).
+    :param scale: the standard deviation of each feature over the prior-task data.
+    """
+
+    kind = "encoder"
+
+    def __init__(self, net: MultiHeadRewardNet, scale: float = 0.5) -> None:
+        if not scale > 0:
+            raise ValueError(f"scale must be > 0, got {scale}")
+        self.net = net
+        self.scale = float(scale)
+        self._index = net.input_index.numpy().copy()
+        self._mean = net.obs_mean.numpy().astype(np.float64)
+        self._inv_std = 1.0 / net.obs_std.numpy().astype(np.float64)
+        layers = [m for m in net.shared if isinstance(m, nn.Linear)]
+        self._mlp = NumpyMLP([1, 1], "relu", np.random.default_rng(0))
+        self._mlp.params = []
+        for layer in layers:
+            self._mlp.params.append(layer.weight.detach().numpy().astype(np.float64).T.copy())
+            self._mlp.params.append(layer.bias.detach().numpy().astype(np.float64).copy())
+        z_std = net.z_std.numpy().astype(np.float64)
+        self._z_mean = net.z_mean.numpy().astype(np.float64)
+        self._z_scale = self.scale / z_std
+
+    @property
+    def input_dim(self) -> int | None:
+        return self.net.obs_dim
+
+    @property
+    def output_dim(self) -> int:
+        return self.net.latent_dim
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        x = (np.asarray(obs, dtype=np.float64)[:, self._index] - self._mean) * self._inv_std
+        return (self._mlp(x) - self._z_mean) * self._z_scale
+
+    def to_torch(self, obs: np.ndarray) -> torch.Tensor:
+        """The same features as a torch tensor (float32), computed by the torch model."""
+        with torch.no_grad():
+            z = self.net.encode(torch.as_tensor(np.asarray(obs), dtype=torch.float32))
+            return (z - self.net.z_mean) / self.net.z_std * self.scale
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "scale": self.scale,
+            "config": self.net.config,
+            "state_dict": self.net.state_dict(),
+        }
+
+    @classmethod
+    def load(cls, path: str | Path, scale: float = 0.5) -> EncoderFeatures:
+        """The feature map of an encoder saved with :meth:`MultiHeadRewardNet.save`."""
+        return cls(MultiHeadRewardNet.load(path), scale=scale)
+
+    def __repr__(self) -> str:
+        return f"EncoderFeatures({self.net!r}, scale={self.scale})"
+
+
+register_feature_map(
+    "encoder",
+    lambda d: EncoderFeatures(MultiHeadRewardNet.from_state({"config": d["config"], "state_dict": d["state_dict"]}), d["scale"]),
+)
+
+
+# ------------------------------------------------------------------- training
+
+
+@dataclass
+class EncoderHistory:
+    """Loss curves of :func:`train_encoder` (one value per epoch)."""
+
+    train_loss: list[float] = field(default_factory=list)
+    val_loss: list[float] = field(default_factory=list)
+    best_epoch: int = 0
+    seconds: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "train_loss": self.train_loss,
+            "val_loss": self.val_loss,
+            "best_epoch": self.best_epoch,
+            "seconds": self.seconds,
+        }
+
+
+def _split(n: int, val_fraction: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    perm = rng.permutation(n)
+    n_val = max(1, int(round(n * val_fraction)))
+    return perm[n_val:], perm[:n_val]
+
+
+def split_indices(
+    dataset: PriorTaskDataset, val_fraction: float = 0.1, seed: int = 0
+) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """The train and validation indices of each task, as :func:`train_encoder` draws them."""
+    rng = np.random.default_rng(seed)
+    train, val = [], []
+    for log in dataset.tasks:
+        tr, va = _split(log.n_steps, val_fraction, rng)
+        train.append(tr)
+        val.append(va)
+    return train, val
+
+
+def train_encoder(
+    dataset: PriorTaskDataset,
+    latent_dim: int = 4,
+    hidden: Sequence[int] = (128, 128),
+    head_hidden: int = 64,
+    input_indices: Sequence[int] | None = None,
+    epochs: int = 30,
+    steps_per_epoch: int = 200,
+    batch_size: int = 256,
+    lr: float = 1e-3,
+    rewarded_fraction: float = 0.25,
+    val_fraction: float = 0.1,
+    patience: int = 5,
+    seed: int = 0,
+    progress: bool = False,
+) -> tuple[MultiHeadRewardNet, EncoderHistory]:
+    """Train a :class:`MultiHeadRewardNet` on the prior tasks of ``dataset``.
+
+    Each optimisation step draws ``batch_size`` samples from every task and regresses each
+    task's reward with its own head only (mean squared error, summed over tasks).
+
+    Imbalance: rewards are sparse (a few percent of steps), so ``rewarded_fraction`` of each
+    task's batch is drawn from its rewarded steps (oversampling); the rest uniformly. Without
+    it a head can reach a low loss predicting 0 everywhere.
+
+    A ``val_fraction`` of each task's steps is held out; training stops when the validation
+    loss has not improved for ``patience`` epochs, and the best epoch's weights are kept.
+
+    :param dataset: the prior-task logs.
+    :param latent_dim: size ``p`` of ``z``.
+    :param hidden: shared hidden layer sizes.
+    :param head_hidden: hidden size of each head.
+    :param input_indices: observation entries the encoder reads (``None``: all).
+    :param epochs: most epochs.
+    :param steps_per_epoch: optimisation steps per epoch.
+    :param batch_size: samples per task per step.
+    :param lr: Adam learning rate.
+    :param rewarded_fraction: fraction of each batch drawn from rewarded steps.
+    :param val_fraction: held-out fraction of each task's steps.
+    :param patience: early-stopping patience in epochs.
+    :param seed: seeds the split, sampling and initial weights.
+    :param progress: show a progress bar.
+    """
+    if not 0 <= rewarded_fraction < 1:
+        raise ValueError(f"rewarded_fraction must be in [0, 1), got {rewarded_fraction}")
+    if not 0 < val_fraction < 1:
+        raise ValueError(f"val_fraction must be in (0, 1), got {val_fraction}")
+    if len(dataset.obs_shape) != 1:
+        raise ValueError(f"train_encoder supports flat observations, got shape {dataset.obs_shape}")
+    t0 = time.perf_counter()
+    torch.manual_seed(seed)
+    obs_dim = dataset.obs_shape[0]
+    net = MultiHeadRewardNet(obs_dim, dataset.n_tasks, latent_dim, hidden, head_hidden, input_indices)
+    index = net.input_index.numpy()
+    train_idx, val_idx = split_indices(dataset, val_fraction, seed)
+    rng = np.random.default_rng(seed + 1)
+    all_train = np.concatenate([log.obs[tr][:, index] for log, tr in zip(dataset.tasks, train_idx)])
+    with torch.no_grad():
+        net.obs_mean.copy_(torch.as_tensor(all_train.mean(0)))
+        net.obs_std.copy_(torch.as_tensor(np.maximum(all_train.std(0), 1e-3)))
+    obs_t = [torch.as_tensor(log.obs) for log in dataset.tasks]
+    rew_t = [torch.as_tensor(log.reward) for log in dataset.tasks]
+    rewarded = [tr[log.reward[tr] > 0] for log, tr in zip(dataset.tasks, train_idx)]
+    n_pos = int(round(batch_size * rewarded_fraction))
+    optimizer = torch.optim.Adam(net.parameters(), lr=lr)
+    history = EncoderHistory()
+    best = (math.inf, None)
+    bad = 0
+    epoch_iter: Any = range(epochs)
+    if progress:
+        from tqdm.auto import tqdm
+
+        epoch_iter = tqdm(epoch_iter, desc="encoder", unit="epoch")
+    n_tasks = dataset.n_tasks
+    task_col = torch.arange(n_tasks).repeat_interleave(batch_size)
+
+    def val_loss() -> float:
+        net.eval()
+        total = 0.0
+        with torch.no_grad():
+            for k in range(n_tasks):
+                idx = torch.as_tensor(val_idx[k])
+                _, pred = net(obs_t[k][idx])
+                total += float(((pred[:, k] - rew_t[k][idx]) ** 2).mean())
+        net.train()
+        return total
+
+    for epoch in epoch_iter:
+        running = 0.0
+        for _ in range(steps_per_epoch):
+            batches = []
+            for k in range(n_tasks):
+                pick = rng.choice(train_idx[k], size=batch_size - n_pos if len(rewarded[k]) else batch_size)
+                if len(rewarded[k]) and n_pos:
+                    pick = np.concatenate([pick, rng.choice(rewarded[k], size=n_pos)])
+                batches.append(pick)
+            obs = torch.cat([obs_t[k][torch.as_tensor(b)] for k, b in enumerate(batches)])
+            target = torch.cat([rew_t[k][torch.as_tensor(b)] for k, b in enumerate(batches)])
+            _, pred = net(obs)
+            own = pred.gather(1, task_col.unsqueeze(1)).squeeze(1)
+            loss = ((own - target) ** 2).mean() * n_tasks
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            running += float(loss.detach())
+        history.train_loss.append(running / steps_per_epoch)
+        v = val_loss()
+        history.val_loss.append(v)
+        if progress:
+            epoch_iter.set_postfix(train=f"{history.train_loss[-1]:.4f}", val=f"{v:.4f}")
+        if v < best[0] - 1e-7:
+            best = (v, {k: t.clone() for k, t in net.state_dict().items()})
+            history.best_epoch = epoch
+            bad = 0
+        else:
+            bad += 1
+            if bad >= patience:
+                break
+    if best[1] is not None:
+        net.load_state_dict(best[1])
+    net.eval()
+    with torch.no_grad():
+        z = torch.cat([net.encode(obs_t[k][torch.as_tensor(train_idx[k])]) for k in range(n_tasks)])
+        net.z_mean.copy_(z.mean(0))
+        net.z_std.copy_(z.std(0).clamp_min(1e-6))
+    history.seconds = time.perf_counter() - t0
+    net.extra = {
+        "task_ids": dataset.task_ids,
+        "history": history.to_dict(),
+        "val_fraction": val_fraction,
+        "split_seed": seed,
+    }
+    return net, history
+
+
+def plot_history(history: EncoderHistory, path: str | Path) -> Path:
+    """PNG of the train and validation loss curves."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 3.2), dpi=120)
+    epochs = np.arange(1, len(history.train_loss) + 1)
+    ax.plot(epochs, history.train_loss, label="train")
+    ax.plot(epochs, history.val_loss, label="validation")
+    ax.axvline(history.best_epoch + 1, color="grey", ls=":", label="kept")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("reward MSE (sum over heads)")
+    ax.set_yscale("log")
+    ax.legend()
+    ax.set_title("multi-headed reward encoder")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
