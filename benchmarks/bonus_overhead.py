@@ -61,7 +61,9 @@ def main() -> None:
     encoder: Any = args.encoder or slice(0, 2)
     BonusModel.bonus = _timed("scoring", BonusModel.bonus)  # type: ignore[method-assign]
     BonusModel.fit = _timed("refit", BonusModel.fit)  # type: ignore[method-assign]
-    print(f"feature map: {'encoder ' + args.encoder if args.encoder else 'oracle slice o_0'}; {args.steps} steps x 8 envs")
+    print(
+        f"feature map: {'encoder ' + args.encoder if args.encoder else 'oracle slice o_0'}; {args.steps} steps x 8 envs"
+    )
     print(f"{'algo':5s} {'plain s':>8s} {'bonus s':>8s} {'ratio':>6s} {'median':>6s} {'scoring':>8s} {'refit':>7s}")
     for algo in ("PPO", "TRPO"):
         plain, with_bonus, ratios = [], [], []

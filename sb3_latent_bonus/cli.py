@@ -74,7 +74,10 @@ def cmd_collect(args: argparse.Namespace) -> int:
 
     split = task_split(args.tasks, 0, offset=args.offset)
     t0 = time.perf_counter()
-    print(f"collecting {len(split.prior)} prior tasks ({args.method}, {args.steps or 'default'} steps each) into {args.out}")
+    print(
+        f"collecting {len(split.prior)} prior tasks ({args.method}, {args.steps or 'default'} steps each) "
+        f"into {args.out}"
+    )
 
     def report(r: object) -> None:
         print(
@@ -94,7 +97,10 @@ def cmd_collect(args: argparse.Namespace) -> int:
         randomize_distractors=not args.fixed_layout,
     )
     mean = sum(r.rewarded_fraction for r in results) / len(results)
-    print(f"done in {time.perf_counter() - t0:.0f} s; mean rewarded fraction {mean:.2%}; summary: {Path(args.out) / 'collect_summary.json'}")
+    print(
+        f"done in {time.perf_counter() - t0:.0f} s; mean rewarded fraction {mean:.2%}; "
+        f"summary: {Path(args.out) / 'collect_summary.json'}"
+    )
     return 0
 
 
@@ -124,7 +130,9 @@ def cmd_train_encoder(args: argparse.Namespace) -> int:
     out = Path(args.out)
     net.save(out)
     png = plot_history(history, out.with_suffix(".loss.png"))
-    print(f"trained in {history.seconds:.0f} s, best epoch {history.best_epoch + 1}, val loss {min(history.val_loss):.5f}")
+    print(
+        f"trained in {history.seconds:.0f} s, best epoch {history.best_epoch + 1}, val loss {min(history.val_loss):.5f}"
+    )
     print(f"encoder: {out}\nloss curves: {png}")
     return 0
 
@@ -197,33 +205,45 @@ def build_parser() -> argparse.ArgumentParser:
     env_demo.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     env_demo.set_defaults(func=cmd_env_demo)
 
-    collect = sub.add_parser("collect", help="solve N prior tasks and log their rollouts", description=cmd_collect.__doc__)
+    collect = sub.add_parser(
+        "collect", help="solve N prior tasks and log their rollouts", description=cmd_collect.__doc__
+    )
     collect.add_argument("--out", default="runs/prior", help="dataset folder (default: runs/prior)")
     collect.add_argument("--tasks", type=_positive_int, default=10, help="number of prior tasks (default: 10)")
     collect.add_argument("--offset", type=int, default=0, help="first prior-task id (default: 0)")
-    collect.add_argument("--method", choices=["ppo", "scripted"], default="ppo", help="how tasks are solved (default: ppo)")
-    collect.add_argument("--steps", type=_positive_int, default=None, help="steps per task (default: 120k ppo, 60k scripted)")
+    collect.add_argument(
+        "--method", choices=["ppo", "scripted"], default="scripted", help="how tasks are solved (default: scripted)"
+    )
+    collect.add_argument(
+        "--steps", type=_positive_int, default=None, help="steps per task (default: 120k ppo, 60k scripted)"
+    )
     collect.add_argument("--jobs", type=_positive_int, default=None, help="parallel processes (default: CPU count)")
     collect.add_argument("--fixed-layout", action="store_true", help="keep each task's distractor layout fixed")
     collect.add_argument("--seed", type=int, default=0)
     collect.set_defaults(func=cmd_collect)
 
-    train = sub.add_parser("train-encoder", help="train the multi-headed reward encoder", description=cmd_train_encoder.__doc__)
+    train = sub.add_parser(
+        "train-encoder", help="train the multi-headed reward encoder", description=cmd_train_encoder.__doc__
+    )
     train.add_argument("data", help="prior-task dataset folder (from collect)")
     train.add_argument("--out", default="runs/encoder.pt", help="encoder file (default: runs/encoder.pt)")
     train.add_argument("--latent-dim", type=_positive_int, default=4, help="size p of z (default: 4)")
     train.add_argument(
         "--inputs", default="no-goal", help="observation entries the encoder reads: all, no-goal (default) or 0:16,18"
     )
-    train.add_argument("--epochs", type=_positive_int, default=30)
+    train.add_argument("--epochs", type=_positive_int, default=60)
     train.add_argument("--steps-per-epoch", type=_positive_int, default=200)
     train.add_argument("--seed", type=int, default=0)
     train.set_defaults(func=cmd_train_encoder)
 
-    insp = sub.add_parser("inspect-encoder", help="measure which state factors z encodes", description=cmd_inspect_encoder.__doc__)
+    insp = sub.add_parser(
+        "inspect-encoder", help="measure which state factors z encodes", description=cmd_inspect_encoder.__doc__
+    )
     insp.add_argument("encoder", help="encoder file (from train-encoder)")
     insp.add_argument("data", help="the prior-task dataset it was trained on (its validation split is used)")
-    insp.add_argument("--new-data", default=None, help="rollout logs of held-out new tasks (default: scripted rollouts)")
+    insp.add_argument(
+        "--new-data", default=None, help="rollout logs of held-out new tasks (default: scripted rollouts)"
+    )
     insp.add_argument("--new-tasks", type=_positive_int, default=5, help="new tasks to roll out (default: 5)")
     insp.add_argument("--factors", default=None, help="NAME=START:STOP,... (default: the pusher's factors)")
     insp.add_argument("--png", default=None, help="figure path (default: beside the encoder)")

@@ -107,7 +107,11 @@ def collect_task_scripted(
         task_id,
         env.observation_space.shape,  # type: ignore[arg-type]
         1,
-        metadata={"method": "scripted", "noise": noise, "env_kwargs": _env_kwargs(task_id, randomize_distractors, env_kwargs)},
+        metadata={
+            "method": "scripted",
+            "noise": noise,
+            "env_kwargs": _env_kwargs(task_id, randomize_distractors, env_kwargs),
+        },
     )
     obs, _ = env.reset(seed=seed)
     writer.start_episodes(obs[None])
@@ -160,7 +164,10 @@ def collect_task_ppo(
     )
     model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, seed=seed, device="cpu")
     logger = RolloutLogger(
-        path, task_id, reward_key="task_reward", metadata={"method": "ppo", "shaping_scale": shaping_scale, "env_kwargs": kwargs}
+        path,
+        task_id,
+        reward_key="task_reward",
+        metadata={"method": "ppo", "shaping_scale": shaping_scale, "env_kwargs": kwargs},
     )
     model.learn(steps, callback=logger)
     venv.close()
@@ -178,7 +185,7 @@ def collect_prior_tasks(
     out_dir: str | Path,
     task_ids: Sequence[int],
     steps_per_task: int | None = None,
-    method: str = "ppo",
+    method: str = "scripted",
     n_jobs: int | None = None,
     seed: int = 0,
     progress: Callable[[CollectResult], None] | None = None,

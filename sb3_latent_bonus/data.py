@@ -140,9 +140,7 @@ class RolloutWriter:
         n = self._n
         name = f"chunk_{len(self._chunks):05d}.npz"
         buffer = io.BytesIO()
-        reset_obs = (
-            np.stack(self._reset_obs) if self._reset_obs else np.zeros((0, *self.obs_shape), dtype=np.float32)
-        )
+        reset_obs = np.stack(self._reset_obs) if self._reset_obs else np.zeros((0, *self.obs_shape), dtype=np.float32)
         np.savez(
             buffer,
             obs=self._obs[:n],
@@ -256,10 +254,7 @@ class RolloutLogger(BaseCallback):
         assert self.writer is not None
         infos = self.locals["infos"]
         dones = self.locals["dones"]
-        if self._vecnorm is not None:
-            next_obs = self._vecnorm.get_original_obs()
-        else:
-            next_obs = self.locals["new_obs"]
+        next_obs = self._vecnorm.get_original_obs() if self._vecnorm is not None else self.locals["new_obs"]
         produced = np.array(next_obs, dtype=np.float32, copy=True)
         truncated = np.zeros(len(dones), dtype=bool)
         for i in np.flatnonzero(dones):
@@ -432,7 +427,7 @@ class PriorTaskDataset:
         """
         rng = rng or np.random.default_rng()
         log = self.tasks[task]
-        n_pos = int(round(batch_size * rewarded_fraction))
+        n_pos = round(batch_size * rewarded_fraction)
         idx = rng.integers(0, log.n_steps, size=batch_size - n_pos)
         if n_pos:
             rewarded = np.flatnonzero(log.reward > 0)

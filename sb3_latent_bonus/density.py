@@ -208,7 +208,11 @@ class VAEDensity:
             "encoder": tensors(self.encoder.params),
             "decoder": tensors(self.decoder.params),
             "log_std": torch.from_numpy(self.log_std.copy()),
-            "adam": {"t": self.optimizer.t, "m": torch.from_numpy(self.optimizer.m.copy()), "v": torch.from_numpy(self.optimizer.v.copy())},
+            "adam": {
+                "t": self.optimizer.t,
+                "m": torch.from_numpy(self.optimizer.m.copy()),
+                "v": torch.from_numpy(self.optimizer.v.copy()),
+            },
             "n_fits": self.n_fits,
             "rng": self._rng.bit_generator.state,
         }

@@ -35,6 +35,11 @@ def _mlp(sizes: Sequence[int]) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
+def _uniform(shape: tuple[int, ...], fan_in: int) -> torch.Tensor:
+    bound = 1.0 / math.sqrt(fan_in)
+    return torch.empty(shape).uniform_(-bound, bound)
+
+
 class MultiHeadRewardNet(nn.Module):
     """Shared ReLU MLP ending in a linear bottleneck ``z`` (size ``latent_dim``), then one head
     per prior task (``latent_dim -> head_hidden -> 1``).
@@ -47,10 +52,17 @@ class MultiHeadRewardNet(nn.Module):
     :param n_tasks: number of heads.
     :param latent_dim: size ``p`` of the bottleneck ``z``.
     :param hidden: sizes of the shared hidden layers.
-    :param head_hidden: hidden size of each head (0: a linear head).
+    :param head_hidden: hidden size of each head (0: a linear head ``latent_dim -> 1`` through
+        a linear layer of width ``latent_dim``).
     :param input_indices: the observation entries the encoder reads (``None``: all). For the
         pusher the default pipeline leaves the goal out (see :func:`train_encoder`).
     """
+
+    input_index: torch.Tensor
+    obs_mean: torch.Tensor
+    obs_std: torch.Tensor
+    z_mean: torch.Tensor
+    z_std: torch.Tensor
 
     def __init__(
         self,
@@ -63,9 +75,7 @@ class MultiHeadRewardNet(nn.Module):
     ) -> None:
         super().__init__()
         if obs_dim < 1 or n_tasks < 1 or latent_dim < 1:
-            raise ValueError(
-                f"obs_dim, n_tasks and latent_dim must be >= 1, got {obs_dim}, {n_tasks}, {latent_dim}"
-            )
+            raise ValueError(f"obs_dim, n_tasks and latent_dim must be >= 1, got {obs_dim}, {n_tasks}, {latent_dim}")
         indices = list(range(obs_dim)) if input_indices is None else [int(i) for i in input_indices]
         if not indices or min(indices) < 0 or max(indices) >= obs_dim:
             raise ValueError(f"input_indices must be indices of an observation of size {obs_dim}, got {input_indices}")
@@ -87,18 +97,39 @@ class MultiHeadRewardNet(nn.Module):
         self.register_buffer("z_mean", torch.zeros(latent_dim))
         self.register_buffer("z_std", torch.ones(latent_dim))
         self.shared = _mlp([len(indices), *hidden, latent_dim])
-        head_sizes = [latent_dim, head_hidden, 1] if head_hidden else [latent_dim, 1]
-        self.heads = nn.ModuleList(_mlp(head_sizes) for _ in range(n_tasks))
+        # All heads as batched tensors (one einsum instead of 2 x n_tasks small layers); the
+        # initialisation is nn.Linear's, U(-1/sqrt(fan_in), 1/sqrt(fan_in)).
+        h = head_hidden or latent_dim
+        self.head_w1 = nn.Parameter(_uniform((n_tasks, latent_dim, h), latent_dim))
+        self.head_b1 = nn.Parameter(_uniform((n_tasks, h), latent_dim))
+        self.head_w2 = nn.Parameter(_uniform((n_tasks, h), h))
+        self.head_b2 = nn.Parameter(_uniform((n_tasks,), h))
+        self.linear_heads = not head_hidden
 
     def encode(self, obs: torch.Tensor) -> torch.Tensor:
         """``z = h_shared(s)`` for a batch of raw observations ``(n, obs_dim)``."""
         x = obs.index_select(1, self.input_index)
         return self.shared((x - self.obs_mean) / self.obs_std)
 
+    def heads(self, z: torch.Tensor) -> torch.Tensor:
+        """Every head's reward prediction for a batch of latents: ``(n, n_tasks)``."""
+        h = torch.einsum("np,kph->nkh", z, self.head_w1) + self.head_b1
+        if not self.linear_heads:
+            h = torch.relu(h)
+        return (h * self.head_w2).sum(-1) + self.head_b2
+
+    def own_heads(self, z: torch.Tensor) -> torch.Tensor:
+        """Head k on the latents of task k only: ``z`` is ``(n_tasks, b, p)``, the result
+        ``(n_tasks, b)``. Ten times less work than :meth:`heads` on all rows while training."""
+        h = torch.baddbmm(self.head_b1.unsqueeze(1), z, self.head_w1)
+        if not self.linear_heads:
+            h = torch.relu(h)
+        return (h * self.head_w2.unsqueeze(1)).sum(-1) + self.head_b2.unsqueeze(1)
+
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """``(z, rewards)``: rewards of every head, ``(n, n_tasks)``."""
         z = self.encode(obs)
-        return z, torch.cat([head(z) for head in self.heads], dim=1)
+        return z, self.heads(z)
 
     def feature_map(self, scale: float = 0.5) -> EncoderFeatures:
         """The frozen shared layers as a feature map for the bonus (see :class:`EncoderFeatures`)."""
@@ -205,7 +236,9 @@ class EncoderFeatures(FeatureMap):
 
 register_feature_map(
     "encoder",
-    lambda d: EncoderFeatures(MultiHeadRewardNet.from_state({"config": d["config"], "state_dict": d["state_dict"]}), d["scale"]),
+    lambda d: EncoderFeatures(
+        MultiHeadRewardNet.from_state({"config": d["config"], "state_dict": d["state_dict"]}), d["scale"]
+    ),
 )
 
 
@@ -232,7 +265,7 @@ class EncoderHistory:
 
 def _split(n: int, val_fraction: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     perm = rng.permutation(n)
-    n_val = max(1, int(round(n * val_fraction)))
+    n_val = max(1, round(n * val_fraction))
     return perm[n_val:], perm[:n_val]
 
 
@@ -255,10 +288,11 @@ def train_encoder(
     hidden: Sequence[int] = (128, 128),
     head_hidden: int = 64,
     input_indices: Sequence[int] | None = None,
-    epochs: int = 30,
+    epochs: int = 60,
     steps_per_epoch: int = 200,
     batch_size: int = 256,
     lr: float = 1e-3,
+    weight_decay: float = 0.0,
     rewarded_fraction: float = 0.25,
     val_fraction: float = 0.1,
     patience: int = 5,
@@ -286,6 +320,7 @@ def train_encoder(
     :param steps_per_epoch: optimisation steps per epoch.
     :param batch_size: samples per task per step.
     :param lr: Adam learning rate.
+    :param weight_decay: decoupled weight decay (AdamW); 0 is plain Adam.
     :param rewarded_fraction: fraction of each batch drawn from rewarded steps.
     :param val_fraction: held-out fraction of each task's steps.
     :param patience: early-stopping patience in epochs.
@@ -312,10 +347,10 @@ def train_encoder(
     obs_t = [torch.as_tensor(log.obs) for log in dataset.tasks]
     rew_t = [torch.as_tensor(log.reward) for log in dataset.tasks]
     rewarded = [tr[log.reward[tr] > 0] for log, tr in zip(dataset.tasks, train_idx)]
-    n_pos = int(round(batch_size * rewarded_fraction))
-    optimizer = torch.optim.Adam(net.parameters(), lr=lr)
+    n_pos = round(batch_size * rewarded_fraction)
+    optimizer = torch.optim.AdamW(net.parameters(), lr=lr, weight_decay=weight_decay)
     history = EncoderHistory()
-    best = (math.inf, None)
+    best: tuple[float, dict[str, torch.Tensor] | None] = (math.inf, None)
     bad = 0
     epoch_iter: Any = range(epochs)
     if progress:
@@ -323,7 +358,6 @@ def train_encoder(
 
         epoch_iter = tqdm(epoch_iter, desc="encoder", unit="epoch")
     n_tasks = dataset.n_tasks
-    task_col = torch.arange(n_tasks).repeat_interleave(batch_size)
 
     def val_loss() -> float:
         net.eval()
@@ -347,8 +381,8 @@ def train_encoder(
                 batches.append(pick)
             obs = torch.cat([obs_t[k][torch.as_tensor(b)] for k, b in enumerate(batches)])
             target = torch.cat([rew_t[k][torch.as_tensor(b)] for k, b in enumerate(batches)])
-            _, pred = net(obs)
-            own = pred.gather(1, task_col.unsqueeze(1)).squeeze(1)
+            z = net.encode(obs).view(n_tasks, batch_size, -1)
+            own = net.own_heads(z).reshape(-1)
             loss = ((own - target) ** 2).mean() * n_tasks
             optimizer.zero_grad(set_to_none=True)
             loss.backward()

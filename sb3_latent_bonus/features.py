@@ -159,4 +159,4 @@ def feature_map_from_dict(d: dict[str, Any]) -> FeatureMap:
     kind = d.get("kind")
     if kind not in _FEATURE_MAPS:
         raise ValueError(f"unknown feature map kind {kind!r}; known: {sorted(_FEATURE_MAPS)}")
-    return _FEATURE_MAPS[kind](d)  # type: ignore[no-any-return]
+    return _FEATURE_MAPS[kind](d)

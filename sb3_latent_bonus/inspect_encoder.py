@@ -154,7 +154,8 @@ class EncoderReport:
         if self.reward:
             lines.append(
                 f"reward heads: mean AUC {self.reward.get('mean_auc', float('nan')):.3f}, "
-                f"mean MSE {self.reward.get('mean_mse', float('nan')):.5f} (reward quality does not select a good encoder)"
+                f"mean MSE {self.reward.get('mean_mse', float('nan')):.5f} "
+                "(reward quality does not select a good encoder)"
             )
         return "\n".join(lines)
 

@@ -8,6 +8,7 @@ autograd in the tests.
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 import numpy as np
@@ -30,7 +31,7 @@ class NumpyMLP:
             raise ValueError(f"activation must be one of {ACTIVATIONS}, got {activation!r}")
         self.activation = activation
         self.params: list[np.ndarray] = []
-        for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
+        for fan_in, fan_out in itertools.pairwise(sizes):
             bound = 1.0 / np.sqrt(fan_in)
             self.params.append(rng.uniform(-bound, bound, size=(fan_in, fan_out)))
             self.params.append(rng.uniform(-bound, bound, size=fan_out))

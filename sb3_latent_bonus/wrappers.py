@@ -17,7 +17,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
-from sb3_latent_bonus.bonus import BonusModel, BetaSchedule
+from sb3_latent_bonus.bonus import BetaSchedule, BonusModel
 from sb3_latent_bonus.features import FeatureMap, IdentityFeatures, SliceFeatures
 
 SCORING_MODES = ("auto", "step", "rollout")
@@ -225,7 +225,7 @@ class VecLatentEntropyBonus(VecEnvWrapper):
     def pop_rollout_observations(self) -> np.ndarray:
         """The observations recorded since the last call, ``(steps, n_envs, obs_dim)``."""
         if not self._rollout_obs:
-            return np.zeros((0, self.num_envs, *self.observation_space.shape))
+            return np.zeros((0, self.num_envs, *(self.observation_space.shape or ())))
         out = np.stack(self._rollout_obs)
         self._rollout_obs = []
         return out
@@ -252,8 +252,8 @@ class VecLatentEntropyBonus(VecEnvWrapper):
                 info["exploration_bonus"] = b
             total = np.asarray(model.reward(extrinsic, weighted), dtype=np.float32)
         self._episode.step(extrinsic)
-        for i in ended:
-            self._episode.end(i, model, infos[i])
+        for j in ended.tolist():
+            self._episode.end(j, model, infos[j])
         return obs, total, dones, infos
 
     @property

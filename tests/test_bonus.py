@@ -187,7 +187,7 @@ def test_load_refuses_files_that_are_not_ours(tmp_path: object) -> None:
         f.write("hello")
     with pytest.raises(FormatError, match="not a bonus_model file"):
         BonusModel.load("text.pt")
-    with pytest.raises(FileNotFoundError, match="missing.pt"):
+    with pytest.raises(FileNotFoundError, match=r"missing\.pt"):
         BonusModel.load("missing.pt")
 
 

@@ -152,7 +152,9 @@ def test_checkpoint_callback_saves_model_and_bonus_together(tmp_path: Path) -> N
 
 
 @pytest.mark.parametrize(
-    ("algo_cls", "kwargs"), [(PPO, {"batch_size": 16}), (A2C, {}), (TRPO, {"batch_size": 16})], ids=["PPO", "A2C", "TRPO"]
+    ("algo_cls", "kwargs"),
+    [(PPO, {"batch_size": 16}), (A2C, {}), (TRPO, {"batch_size": 16})],
+    ids=["PPO", "A2C", "TRPO"],
 )
 def test_action_entropy_bonus_reaches_the_buffer(algo_cls: type, kwargs: dict) -> None:
     beta = 0.1

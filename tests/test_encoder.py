@@ -34,7 +34,7 @@ def synthetic_dataset(root: Path, n: int = 4000, seed: int = 0) -> PriorTaskData
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory: pytest.TempPathFactory) -> tuple[MultiHeadRewardNet, PriorTaskDataset]:
     ds = synthetic_dataset(tmp_path_factory.mktemp("synthetic"))
-    net, history = train_encoder(
+    net, _history = train_encoder(
         ds, latent_dim=2, hidden=(32, 32), head_hidden=16, epochs=12, steps_per_epoch=60, batch_size=128, seed=0
     )
     return net, ds
@@ -114,3 +114,12 @@ def test_probe_and_auc_exact_small_cases() -> None:
     assert abs(probe_r2(z, rng.normal(size=500), rng)) < 0.05
     assert auc(np.array([0.1, 0.4, 0.35, 0.8]), np.array([0, 0, 1, 1])) == 0.75
     assert auc(np.array([1.0, 1.0]), np.array([0, 1])) == 0.5
+
+
+def test_own_heads_equal_each_task_column_of_all_heads(trained: tuple) -> None:
+    net, _ = trained
+    z = torch.randn(5, 7, 2)
+    everything = net.heads(z.reshape(-1, 2)).reshape(5, 7, 5)
+    own = net.own_heads(z)
+    expected = torch.stack([everything[k, :, k] for k in range(5)])
+    torch.testing.assert_close(own, expected, rtol=1e-6, atol=1e-6)

@@ -2,14 +2,11 @@ from __future__ import annotations
 
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3 import PPO
-from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 from toy_envs import CounterEnv, DictEnv, NaNEnv
 
 from sb3_latent_bonus import (
@@ -48,7 +45,7 @@ def test_gym_wrapper_puts_a_monitor_inside_so_returns_stay_extrinsic() -> None:
     assert isinstance(env.env, Monitor)
     env.reset(seed=0)
     for _ in range(5):
-        _, reward, _, truncated, info = env.step(np.zeros(1, np.float32))
+        _, _reward, _, truncated, info = env.step(np.zeros(1, np.float32))
     assert truncated
     assert info["episode"]["r"] == 1.0  # the task return, though the rewards held the bonus
     assert info["extrinsic_episode"] == {"r": 1.0, "l": 5}

@@ -99,6 +99,7 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         the object, far enough that the pusher never starts touching it).
     :param damping: fraction of its velocity a free object keeps after one second (pymunk's
         ``Space.damping``; default 0.05: strong top-down friction).
+    :param friction: Coulomb friction of every shape (objects, pusher, walls; default 0.5).
     :param pusher_speed: pusher speed for an action of norm 1 per axis, units/second (default 1).
     :param dt: seconds per env step (default 0.02).
     :param substeps: physics substeps per env step (default 5).
@@ -125,6 +126,7 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         goal_distance: tuple[float, float] = (0.4, 0.8),
         pusher_distance: tuple[float, float] = (0.2, 0.5),
         damping: float = 0.05,
+        friction: float = 0.5,
         pusher_speed: float = 1.0,
         dt: float = 0.02,
         substeps: int = 5,
@@ -147,6 +149,8 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
             _check_positive(name, value)
         if not 0 < damping <= 1:
             raise ValueError(f"damping must be in (0, 1] (velocity kept per second), got {damping}")
+        if not (isinstance(friction, (int, float)) and 0 <= friction <= 10):
+            raise ValueError(f"friction must be in [0, 10], got {friction!r}")
         if not 0 <= reset_noise < 0.5:
             raise ValueError(f"reset_noise must be in [0, 0.5), got {reset_noise}")
         if isinstance(object_of_interest, bool) or not isinstance(object_of_interest, int):
@@ -178,6 +182,7 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         self.delta = float(delta)
         self.reward_type = reward_type
         self.damping = float(damping)
+        self.friction = float(friction)
         self.pusher_speed = float(pusher_speed)
         self.dt = float(dt)
         self.substeps = substeps
@@ -278,7 +283,7 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
             body = pymunk.Body(1.0, moment)
             body.position = pos
             shape = pymunk.Circle(body, r)
-            shape.friction = 0.5
+            shape.friction = self.friction
             shape.elasticity = 0.0
             shape.collision_type = _OBJECT
             space.add(body, shape)
@@ -286,14 +291,14 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         pusher_body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         pusher_body.position = pusher
         pusher_shape = pymunk.Circle(pusher_body, self.geometry.pusher_radius)
-        pusher_shape.friction = 0.5
+        pusher_shape.friction = self.friction
         space.add(pusher_body, pusher_shape)
         self._pusher = pusher_body
         w = 1.0 + _WALL_RADIUS
         corners = [(-w, -w), (w, -w), (w, w), (-w, w)]
         for a, b in zip(corners, corners[1:] + corners[:1], strict=False):
             wall = pymunk.Segment(space.static_body, a, b, _WALL_RADIUS)
-            wall.friction = 0.5
+            wall.friction = self.friction
             wall.collision_type = _WALL
             space.add(wall)
         # Count object-wall contacts, so the arena bound is enforced only while one exists.

@@ -233,6 +233,7 @@ def test_step_before_reset_raises() -> None:
         ({"n_objects": 0}, "n_objects"),
         ({"reward_type": "dense"}, "reward_type"),
         ({"damping": 0.0}, "damping"),
+        ({"friction": -1.0}, "friction"),
         ({"substeps": 0}, "substeps"),
         ({"pusher_speed": float("nan")}, "pusher_speed"),
         ({"goal_distance": (0.8, 0.4)}, "goal_distance"),

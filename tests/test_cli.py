@@ -1,0 +1,53 @@
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sb3_latent_bonus.cli import main
+
+
+def test_env_demo_writes_frames_and_statistics(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["env-demo", "--out", str(tmp_path / "demo"), "--tasks", "2", "--episodes", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "random" in out and "scripted" in out
+    for name in ("random_policy.png", "scripted_policy.png", "policy_stats.json"):
+        assert (tmp_path / "demo" / name).stat().st_size > 0
+    stats = json.loads((tmp_path / "demo" / "policy_stats.json").read_text())
+    assert stats["random_policy"]["episodes"] == 6
+
+
+def test_collect_train_inspect_pipeline(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    data, enc = tmp_path / "prior", tmp_path / "enc.pt"
+    assert main(["collect", "--out", str(data), "--tasks", "2", "--steps", "800", "--jobs", "1"]) == 0
+    assert "rewarded" in capsys.readouterr().out
+    assert main(["train-encoder", str(data), "--out", str(enc), "--epochs", "2", "--steps-per-epoch", "3"]) == 0
+    assert enc.exists() and enc.with_suffix(".loss.png").stat().st_size > 0
+    capsys.readouterr()
+    assert main(["inspect-encoder", str(enc), str(data), "--new-tasks", "1", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert set(report["factors"]) == {*(f"o_{k}" for k in range(7)), "pusher", "goal"}
+    assert set(report["factors"]["o_0"]) >= {"sensitivity_share", "r2_within_new_tasks", "r2_shuffled"}
+    assert abs(sum(f["sensitivity_share"] for f in report["factors"].values()) - 1.0) < 1e-9
+    assert enc.with_suffix(".inspect.png").stat().st_size > 0
+    assert "mean_auc" in report["reward"]
+
+
+def test_missing_input_is_one_line_not_a_traceback(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["train-encoder", str(tmp_path / "nothing")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sb3-latent-bonus train-encoder: error:") and "Traceback" not in err
+
+
+def test_bad_flags_exit_2() -> None:
+    out = subprocess.run(
+        [sys.executable, "-m", "sb3_latent_bonus", "env-demo", "--tasks", "0"], capture_output=True, text=True
+    )
+    assert out.returncode == 2 and "expected an integer >= 1" in out.stderr
+    out = subprocess.run([sys.executable, "-m", "sb3_latent_bonus", "--help"], capture_output=True, text=True)
+    assert out.returncode == 0
+    for command in ("env-demo", "collect", "train-encoder", "inspect-encoder"):
+        assert command in out.stdout
