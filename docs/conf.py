@@ -23,5 +23,6 @@ autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 autodoc_default_options = {"members": True, "show-inheritance": True}
 exclude_patterns = ["_build"]
+html_static_path = ["_static"]
 html_theme = "sphinx_rtd_theme"
 html_title = f"sb3-latent-bonus {release}"

@@ -187,6 +187,42 @@ def cmd_inspect_encoder(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train(args: argparse.Namespace) -> int:
+    """Train one method on a new task and write its run folder (config, CSV log, model, results)."""
+    from sb3_latent_bonus.experiments.run import RunSpec, run_one
+
+    beta: float | dict[str, object] = args.beta
+    if args.beta_schedule:
+        try:
+            beta = json.loads(args.beta_schedule)
+        except json.JSONDecodeError as exc:
+            raise CLIError(
+                f'--beta-schedule must be a JSON object, e.g. \'{{"type": "linear", ...}}\': {exc}'
+            ) from None
+    if args.encoder and not Path(args.encoder).is_file():
+        raise CLIError(f"--encoder: no such file: {args.encoder}")
+    spec = RunSpec(
+        method=args.method,
+        algo=args.algo,
+        task_id=args.task if args.task is not None else task_split(0, 1).new[0],
+        seed=args.seed,
+        total_steps=args.steps,
+        beta=beta,
+        success_threshold=args.success_threshold,
+        encoder=args.encoder,
+    )
+    out = Path(args.out) / spec.run_id
+    print(f"training {spec.run_id} for {spec.total_steps} steps into {out}")
+    results = run_one(spec, out)
+    first = results["steps_to_first_success"]
+    print(
+        f"final success {results['final_success']:.1%} (episodes of the last {spec.window_steps} steps), "
+        f"first success at {first if first is not None else 'never'}, {results['seconds']:.0f} s"
+    )
+    print(f"results: {out / 'results.json'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``sb3-latent-bonus``."""
     parser = argparse.ArgumentParser(
@@ -250,6 +286,25 @@ def build_parser() -> argparse.ArgumentParser:
     insp.add_argument("--json", action="store_true", help="print a JSON object with one entry per factor")
     insp.add_argument("--seed", type=int, default=0)
     insp.set_defaults(func=cmd_inspect_encoder)
+
+    from sb3_latent_bonus.experiments.run import ALGOS, METHODS
+
+    tr = sub.add_parser("train", help="train one method on a new task", description=cmd_train.__doc__)
+    tr.add_argument(
+        "--method", choices=METHODS, required=True, help="latent (ours), oracle, full, action_entropy, none"
+    )
+    tr.add_argument("--algo", choices=ALGOS, default="trpo", help="trpo (default, the paper's) or ppo")
+    tr.add_argument("--encoder", default=None, help="encoder file, for --method latent")
+    tr.add_argument("--task", type=int, default=None, help="new-task id (default: the first new task)")
+    tr.add_argument("--steps", type=_positive_int, default=200_000, help="training steps (default: 200000)")
+    tr.add_argument("--beta", type=float, default=0.1, help="bonus weight (default: 0.1)")
+    tr.add_argument(
+        "--beta-schedule", default=None, help='JSON schedule, e.g. {"type": "linear", "beta": 0.1, "iterations": 100}'
+    )
+    tr.add_argument("--success-threshold", type=float, default=None, help="switch the bonus off at this success rate")
+    tr.add_argument("--out", default="runs/train", help="parent folder of the run folder (default: runs/train)")
+    tr.add_argument("--seed", type=int, default=0)
+    tr.set_defaults(func=cmd_train)
     return parser
 
 

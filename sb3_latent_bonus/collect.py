@@ -3,14 +3,17 @@
 The paper assumes the prior tasks were solved and their training logs kept. Two documented ways
 to get them here:
 
-- ``method="ppo"`` (default, the paper's premise): train SB3 PPO on each prior task with a
-  dense shaping reward, ``-(d(pusher, o) + d(o, goal))`` scaled by ``shaping_scale``, added to
-  the sparse task reward; :class:`~sb3_latent_bonus.data.RolloutLogger` logs every visited state
-  with the *sparse task reward* (``info["task_reward"]``) as the regression target. About a
-  minute per 120k-step task on one core.
-- ``method="scripted"``: a noisy scripted pushing controller
-  (:class:`~sb3_latent_bonus.envs.scripted.ScriptedPusher`), logged with the same writer: a
-  few seconds per task, more rewarded states.
+- ``method="scripted"`` (default): a noisy scripted pushing controller
+  (:class:`~sb3_latent_bonus.envs.scripted.ScriptedPusher`, noise drawn per episode), logged
+  with :class:`~sb3_latent_bonus.data.RolloutWriter`: about 1.3 s per 60k-step task, 15-23% of
+  the steps rewarded.
+- ``method="ppo"`` (the paper's premise: logs of real training runs): train SB3 PPO on each
+  prior task with a dense shaping reward, ``-(d(pusher, o) + d(o, goal))`` scaled by
+  ``shaping_scale``, added to the sparse task reward;
+  :class:`~sb3_latent_bonus.data.RolloutLogger` logs every visited state with the *sparse task
+  reward* (``info["task_reward"]``) as the regression target. About 20 s per 120k-step task,
+  but in our measurements PPO solved only 1 of 10 prior tasks that way (see the docs page
+  "Prior-task logs"), so it is not the default.
 
 Both vary the layout of the other objects every episode by default (``randomize_distractors``):
 with a fixed layout per task the encoder learns the layout as a task label.

@@ -172,7 +172,8 @@ class EncoderFeatures(FeatureMap):
     ``z`` is standardised with its statistics over the prior-task data and scaled to
     ``scale`` (default 0.5, about the spread of positions in the pusher's arena, so that the
     VAE's ``decoder_std`` resolves the same distances for the learned map as for the oracle
-    ``o_0``). Runs in NumPy (float64): the bonus scores a few rows per step.
+    ``o_0``). Runs in NumPy, in float32 like the torch model (a rollout of 2,048 states is
+    scored in one batch, where float32 halves the cost), and returns float64.
 
     :param net: a trained :class:`MultiHeadRewardNet` (frozen: later training does not change
         this map).
@@ -187,14 +188,14 @@ class EncoderFeatures(FeatureMap):
         self.net = net
         self.scale = float(scale)
         self._index = net.input_index.numpy().copy()
-        self._mean = net.obs_mean.numpy().astype(np.float64)
-        self._inv_std = 1.0 / net.obs_std.numpy().astype(np.float64)
+        self._mean = net.obs_mean.numpy().astype(np.float32)
+        self._inv_std = (1.0 / net.obs_std.numpy()).astype(np.float32)
         layers = [m for m in net.shared if isinstance(m, nn.Linear)]
         self._mlp = NumpyMLP([1, 1], "relu", np.random.default_rng(0))
         self._mlp.params = []
         for layer in layers:
-            self._mlp.params.append(layer.weight.detach().numpy().astype(np.float64).T.copy())
-            self._mlp.params.append(layer.bias.detach().numpy().astype(np.float64).copy())
+            self._mlp.params.append(layer.weight.detach().numpy().astype(np.float32).T.copy())
+            self._mlp.params.append(layer.bias.detach().numpy().astype(np.float32).copy())
         z_std = net.z_std.numpy().astype(np.float64)
         self._z_mean = net.z_mean.numpy().astype(np.float64)
         self._z_scale = self.scale / z_std
@@ -208,8 +209,8 @@ class EncoderFeatures(FeatureMap):
         return self.net.latent_dim
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        x = (np.asarray(obs, dtype=np.float64)[:, self._index] - self._mean) * self._inv_std
-        return (self._mlp(x) - self._z_mean) * self._z_scale
+        x = (np.asarray(obs, dtype=np.float32)[:, self._index] - self._mean) * self._inv_std
+        return (self._mlp(x).astype(np.float64) - self._z_mean) * self._z_scale
 
     def to_torch(self, obs: np.ndarray) -> torch.Tensor:
         """The same features as a torch tensor (float32), computed by the torch model."""

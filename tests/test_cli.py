@@ -34,12 +34,25 @@ def test_collect_train_inspect_pipeline(tmp_path: Path, capsys: pytest.CaptureFi
     assert abs(sum(f["sensitivity_share"] for f in report["factors"].values()) - 1.0) < 1e-9
     assert enc.with_suffix(".inspect.png").stat().st_size > 0
     assert "mean_auc" in report["reward"]
+    capsys.readouterr()
+    args = ["train", "--method", "latent", "--encoder", str(enc), "--steps", "2048", "--out", str(tmp_path / "train")]
+    assert main(args) == 0
+    assert "final success" in capsys.readouterr().out
+    results = json.loads((tmp_path / "train" / "trpo-latent-task1000000-seed0" / "results.json").read_text())
+    assert results["n_episodes"] == 16 and results["spec"]["encoder"] == str(enc)
 
 
 def test_missing_input_is_one_line_not_a_traceback(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["train-encoder", str(tmp_path / "nothing")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("sb3-latent-bonus train-encoder: error:") and "Traceback" not in err
+
+
+def test_train_refuses_a_missing_encoder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["train", "--method", "latent", "--encoder", str(tmp_path / "none.pt")]) == 2
+    assert "--encoder: no such file" in capsys.readouterr().err
+    assert main(["train", "--method", "latent"]) == 2
+    assert "needs encoder" in capsys.readouterr().err
 
 
 def test_bad_flags_exit_2() -> None:
@@ -49,5 +62,5 @@ def test_bad_flags_exit_2() -> None:
     assert out.returncode == 2 and "expected an integer >= 1" in out.stderr
     out = subprocess.run([sys.executable, "-m", "sb3_latent_bonus", "--help"], capture_output=True, text=True)
     assert out.returncode == 0
-    for command in ("env-demo", "collect", "train-encoder", "inspect-encoder"):
+    for command in ("env-demo", "collect", "train-encoder", "inspect-encoder", "train"):
         assert command in out.stdout

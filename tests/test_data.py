@@ -128,3 +128,22 @@ def test_dataset_refuses_bad_inputs(tmp_path: Path) -> None:
         load_task_log(a)
     with pytest.raises(FileExistsError, match="already holds a rollout log"):
         RolloutWriter(b, 0, (4,))
+
+
+def test_memory_is_bounded_by_one_chunk(tmp_path: Path) -> None:
+    import tracemalloc
+
+    n_envs, obs_dim = 100, 18
+    writer = RolloutWriter(tmp_path / "big", 0, (obs_dim,), n_envs=n_envs, chunk_size=20_000)
+    obs = np.random.default_rng(0).random((n_envs, obs_dim), dtype=np.float32)
+    flags = np.zeros(n_envs, dtype=bool)
+    writer.start_episodes(obs)
+    tracemalloc.start()
+    for _ in range(3000):  # 300k steps = 15 chunks
+        writer.add(obs, flags.astype(np.float32), flags, flags)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    writer.close()
+    assert writer.total_steps == 300_000 and len(read_manifest(tmp_path / "big")["chunks"]) == 15
+    # One chunk is 20k x 18 float32 = 1.4 MB (preallocated); flushing copies it once into the npz.
+    assert peak < 8 * 2**20

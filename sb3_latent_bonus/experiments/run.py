@@ -1,0 +1,187 @@
+"""One training run of the paper's comparison: a method on a new task, with its results.
+
+Methods, all through the same code path (only the feature map differs): ``latent`` (ours, the
+learned encoder's ``z``), ``oracle`` (``o_0``), ``full`` (the whole state), ``action_entropy``
+(``ent_coef`` for PPO; a ``-log pi(a|s)`` reward bonus for TRPO, which has no entropy term) and
+``none``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from sb3_latent_bonus.envs.tasks import NEW_TASK_ID_OFFSET
+
+METHODS = ("latent", "oracle", "full", "action_entropy", "none")
+ALGOS = ("trpo", "ppo")
+RESULTS_FILE = "results.json"
+
+
+@dataclass
+class RunSpec:
+    """Everything that defines one run (saved as the run's resolved config).
+
+    :param method: one of :data:`METHODS`.
+    :param algo: ``"trpo"`` (the paper's) or ``"ppo"``.
+    :param task_id: the new task.
+    :param seed: the run's seed.
+    :param total_steps: training budget in env steps.
+    :param n_envs: parallel envs (DummyVecEnv).
+    :param n_steps: rollout length per env.
+    :param beta: bonus weight or schedule dict (state-bonus methods).
+    :param success_threshold: switch the bonus off once this fraction of the last 100 episodes
+        succeeded (``None``: never).
+    :param encoder: path of the encoder (``latent`` only).
+    :param entropy_beta: weight of the action-entropy bonus (``ent_coef`` for PPO).
+    :param window_steps: success is measured over the episodes of the last this many steps.
+    :param env_kwargs: more arguments of the env.
+    :param algo_kwargs: more arguments of the algorithm.
+    """
+
+    method: str
+    algo: str = "trpo"
+    task_id: int = NEW_TASK_ID_OFFSET
+    seed: int = 0
+    total_steps: int = 200_000
+    n_envs: int = 8
+    n_steps: int = 256
+    beta: float | dict[str, Any] = 0.1
+    success_threshold: float | None = None
+    encoder: str | None = None
+    entropy_beta: float = 0.01
+    window_steps: int = 20_000
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    algo_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        if self.algo not in ALGOS:
+            raise ValueError(f"algo must be one of {ALGOS}, got {self.algo!r}")
+        if self.method == "latent" and not self.encoder:
+            raise ValueError("method 'latent' needs encoder=PATH (from train-encoder)")
+        if self.total_steps < self.n_envs * self.n_steps:
+            raise ValueError(
+                f"total_steps={self.total_steps} is less than one rollout (n_envs * n_steps = {self.n_envs * self.n_steps})"
+            )
+
+    @property
+    def run_id(self) -> str:
+        return f"{self.algo}-{self.method}-task{self.task_id}-seed{self.seed}"
+
+
+class EpisodeRecorder(BaseCallback):
+    """Records the task return and success of every finished training episode, with the step."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.episodes: list[tuple[int, float, bool]] = []
+
+    def _on_step(self) -> bool:
+        for info, done in zip(self.locals["infos"], self.locals["dones"]):
+            if not done:
+                continue
+            ep = info.get("extrinsic_episode") or info.get("episode")
+            if ep is not None:
+                self.episodes.append((int(self.num_timesteps), float(ep["r"]), float(ep["r"]) > 0))
+        return True
+
+
+def summarise(
+    episodes: list[tuple[int, float, bool]], total_steps: int, window_steps: int, bins: int = 20
+) -> dict[str, Any]:
+    """Learning curves (binned by steps) and the run's metrics from its finished episodes."""
+    steps = np.array([e[0] for e in episodes], dtype=np.int64)
+    returns = np.array([e[1] for e in episodes])
+    success = np.array([e[2] for e in episodes], dtype=bool)
+    edges = np.linspace(0, total_steps, bins + 1)
+    curve_steps: list[float] = []
+    curve_return: list[float | None] = []
+    curve_success: list[float | None] = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (steps > lo) & (steps <= hi)
+        curve_steps.append(float(hi))
+        curve_return.append(float(returns[m].mean()) if m.any() else None)  # None: no episode ended there
+        curve_success.append(float(success[m].mean()) if m.any() else None)
+    last = steps > total_steps - window_steps
+    first = int(steps[success][0]) if success.any() else None
+    return {
+        "n_episodes": len(episodes),
+        "final_success": float(success[last].mean()) if last.any() else 0.0,
+        "final_return": float(returns[last].mean()) if last.any() else 0.0,
+        "steps_to_first_success": first,
+        "curve": {"steps": curve_steps, "return": curve_return, "success": curve_success},
+    }
+
+
+def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
+    """Train ``spec`` and write its folder: config, CSV log, model, bonus state, results.
+
+    A folder that already holds results is not run again (resumable); its results are returned.
+    """
+    import torch
+    from sb3_contrib import TRPO
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import configure
+
+    from sb3_latent_bonus import ENV_ID
+    from sb3_latent_bonus.callbacks import ActionEntropyBonusCallback, VAERetrainCallback
+    from sb3_latent_bonus.wrappers import VecLatentEntropyBonus
+
+    out = Path(out_dir)
+    done = out / RESULTS_FILE
+    if done.exists():
+        return json.loads(done.read_text())  # type: ignore[no-any-return]
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.json").write_text(json.dumps(asdict(spec), indent=1) + "\n")
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    venv: Any = make_vec_env(
+        ENV_ID, n_envs=spec.n_envs, seed=spec.seed, env_kwargs={"task_id": spec.task_id, **spec.env_kwargs}
+    )
+    callbacks: list[BaseCallback] = [EpisodeRecorder()]
+    algo_kwargs = dict(spec.algo_kwargs)
+    feature = {"latent": spec.encoder, "oracle": slice(0, 2), "full": None}
+    if spec.method in feature:
+        venv = VecLatentEntropyBonus(
+            venv, encoder=feature[spec.method], beta=spec.beta, success_threshold=spec.success_threshold
+        )
+        callbacks.append(VAERetrainCallback())
+    elif spec.method == "action_entropy":
+        if spec.algo == "ppo":
+            algo_kwargs.setdefault("ent_coef", spec.entropy_beta)
+        else:
+            callbacks.append(ActionEntropyBonusCallback(spec.entropy_beta))
+    if spec.algo == "trpo":
+        defaults = {"target_kl": 0.02, "n_critic_updates": 20, "learning_rate": 1e-3}
+        model: Any = TRPO(
+            "MlpPolicy", venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **{**defaults, **algo_kwargs}
+        )
+    else:
+        model = PPO("MlpPolicy", venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
+    model.set_logger(configure(str(out), ["csv"]))
+    model.learn(spec.total_steps, callback=callbacks)
+    model.save(out / "model.zip")
+    if isinstance(venv, VecLatentEntropyBonus):
+        venv.save_bonus(out / "model_bonus.pt")
+    recorder = callbacks[0]
+    assert isinstance(recorder, EpisodeRecorder)
+    results = {
+        "run_id": spec.run_id,
+        "spec": asdict(spec),
+        "seconds": time.perf_counter() - t0,
+        **summarise(recorder.episodes, spec.total_steps, spec.window_steps),
+    }
+    tmp = out / (RESULTS_FILE + ".tmp")
+    tmp.write_text(json.dumps(results, indent=1) + "\n")
+    tmp.replace(done)
+    venv.close()
+    return results

@@ -1,0 +1,71 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sb3_latent_bonus.collect import collect_prior_tasks
+from sb3_latent_bonus.data import PriorTaskDataset
+from sb3_latent_bonus.encoder import train_encoder
+from sb3_latent_bonus.experiments.run import METHODS, RunSpec, run_one, summarise
+
+
+@pytest.fixture(scope="module")
+def encoder_path(tmp_path_factory: pytest.TempPathFactory) -> str:
+    root = tmp_path_factory.mktemp("enc")
+    collect_prior_tasks(root / "prior", [0, 1], 600, method="scripted", n_jobs=1)
+    net, _ = train_encoder(PriorTaskDataset(root / "prior"), hidden=(16,), epochs=1, steps_per_epoch=3)
+    return str(net.save(root / "encoder.pt"))
+
+
+@pytest.mark.parametrize("algo", ["trpo", "ppo"])
+@pytest.mark.parametrize("method", METHODS)
+def test_every_method_runs_and_writes_its_folder(tmp_path: Path, method: str, algo: str, encoder_path: str) -> None:
+    spec = RunSpec(
+        method=method,
+        algo=algo,
+        total_steps=256,
+        n_envs=2,
+        n_steps=64,
+        encoder=encoder_path if method == "latent" else None,
+        window_steps=128,
+        algo_kwargs={"batch_size": 64},
+    )
+    results = run_one(spec, tmp_path / spec.run_id)
+    assert results["n_episodes"] == 2  # 128 steps per env: one finished 100-step episode each
+    assert set(results) >= {"final_success", "steps_to_first_success", "curve", "seconds"}
+    folder = tmp_path / spec.run_id
+    assert json.loads((folder / "config.json").read_text())["method"] == method
+    assert (folder / "progress.csv").stat().st_size > 0 and (folder / "model.zip").exists()
+    assert (folder / "model_bonus.pt").exists() == (method in ("latent", "oracle", "full"))
+
+
+def test_finished_runs_are_not_run_again(tmp_path: Path) -> None:
+    spec = RunSpec(method="none", total_steps=128, n_envs=2, n_steps=64, algo_kwargs={"batch_size": 64})
+    first = run_one(spec, tmp_path / "r")
+    (tmp_path / "r" / "model.zip").unlink()
+    second = run_one(spec, tmp_path / "r")
+    assert second == first and not (tmp_path / "r" / "model.zip").exists()
+
+
+def test_summarise_by_hand() -> None:
+    episodes = [(100, 0.0, False), (200, 1.5, True), (300, 0.0, False), (400, 2.0, True)]
+    s = summarise(episodes, total_steps=400, window_steps=200, bins=2)
+    assert s["steps_to_first_success"] == 200
+    assert s["final_success"] == 0.5 and s["final_return"] == 1.0  # episodes at 300 and 400
+    assert s["curve"] == {"steps": [200.0, 400.0], "return": [0.75, 1.0], "success": [0.5, 0.5]}
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"method": "magic"}, "method must be one of"),
+        ({"method": "none", "algo": "sac"}, "algo must be one of"),
+        ({"method": "latent"}, "needs encoder"),
+        ({"method": "none", "total_steps": 10}, "less than one rollout"),
+    ],
+)
+def test_bad_specs(kwargs: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        RunSpec(**kwargs)
