@@ -19,7 +19,7 @@ $(STAMP): setup.cfg pyproject.toml
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/sb3-latent-bonus env-demo --out runs/env-demo
+	$(BIN)/sb3-latent-bonus demo --out runs/demo
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -56,6 +56,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=40960, help="training steps per run (default 40960)")
     parser.add_argument("--repeats", type=int, default=3, help="runs of each variant (default 3)")
     parser.add_argument("--encoder", default=None, help="saved encoder; default: the oracle slice o_0")
+    parser.add_argument("--algos", default="PPO,TRPO", help="comma-separated, from PPO,TRPO (default both)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     encoder: Any = args.encoder or slice(0, 2)
@@ -65,7 +66,7 @@ def main() -> None:
         f"feature map: {'encoder ' + args.encoder if args.encoder else 'oracle slice o_0'}; {args.steps} steps x 8 envs"
     )
     print(f"{'algo':5s} {'plain s':>8s} {'bonus s':>8s} {'ratio':>6s} {'median':>6s} {'scoring':>8s} {'refit':>7s}")
-    for algo in ("PPO", "TRPO"):
+    for algo in args.algos.split(","):
         plain, with_bonus, ratios = [], [], []
         TIMES.clear()
         for _ in range(args.repeats):

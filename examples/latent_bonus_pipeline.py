@@ -39,7 +39,7 @@ def main() -> None:
     print(dataset)
 
     # 2. the encoder (the goal is left out of its input), and what z encodes
-    net, history = train_encoder(dataset, input_indices=range(16), epochs=15, progress=True)
+    net, _ = train_encoder(dataset, input_indices=range(16), epochs=15, progress=True)
     net.save(out / "encoder.pt")
     states = np.concatenate([log.obs[::10] for log in dataset.tasks])
     report = inspect_feature_map(

@@ -223,6 +223,62 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _load_config_file(path: str) -> dict[str, object]:
+    file = Path(path)
+    if not file.is_file():
+        raise CLIError(f"--config: no such file: {path}")
+    text = file.read_text()
+    if file.suffix in (".yaml", ".yml"):
+        import yaml
+
+        data = yaml.safe_load(text)
+    else:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise CLIError(f"--config: {path} is not valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise CLIError(f"--config: {path} must hold a mapping of settings")
+    return data
+
+
+def _benchmark_config(args: argparse.Namespace) -> object:
+    from sb3_latent_bonus.experiments.benchmark import config_with
+
+    overrides: dict[str, object] = _load_config_file(args.config) if args.config else {}
+    for flag, key in (("seeds", "seeds"), ("tasks", "n_new"), ("steps", "total_steps"), ("algo", "algo")):
+        value = getattr(args, flag, None)
+        if value is not None:
+            overrides[key] = value
+    if getattr(args, "methods", None):
+        overrides["methods"] = args.methods.split(",")
+    return config_with(args.preset, overrides)
+
+
+def cmd_benchmark(args: argparse.Namespace) -> int:
+    """Run (or resume) the paper's comparison: every method on new tasks x seeds, aggregated."""
+    from sb3_latent_bonus.experiments.benchmark import run_benchmark
+
+    config = _benchmark_config(args)
+    summary = run_benchmark(config, args.out, n_jobs=args.jobs)  # type: ignore[arg-type]
+    from sb3_latent_bonus.experiments.benchmark import markdown_table
+
+    print(markdown_table(summary))
+    print(f"table:   {Path(args.out) / 'table.md'}\nfigure:  {Path(args.out) / 'success_curves.png'}")
+    print(f"results: {Path(args.out) / 'results.json'}")
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """The whole method at small scale: prior tasks -> encoder -> ours vs oracle vs full state."""
+    args.preset = "quick"
+    args.config = None
+    t0 = time.perf_counter()
+    code = cmd_benchmark(args)
+    print(f"demo finished in {time.perf_counter() - t0:.0f} s")
+    return code
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``sb3-latent-bonus``."""
     parser = argparse.ArgumentParser(
@@ -305,6 +361,25 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", default="runs/train", help="parent folder of the run folder (default: runs/train)")
     tr.add_argument("--seed", type=int, default=0)
     tr.set_defaults(func=cmd_train)
+
+    bench = sub.add_parser("benchmark", help="the paper's comparison, resumable", description=cmd_benchmark.__doc__)
+    bench.add_argument("--preset", choices=["quick", "paper", "paper-ppo"], default="quick")
+    bench.add_argument("--config", default=None, help="YAML or JSON file of settings (override the preset)")
+    bench.add_argument("--out", default=None, help="output folder (default: runs/benchmark-PRESET)")
+    bench.add_argument("--seeds", type=_positive_int, default=None)
+    bench.add_argument("--tasks", type=_positive_int, default=None, help="number of new tasks")
+    bench.add_argument("--steps", type=_positive_int, default=None, help="training steps per run")
+    bench.add_argument("--methods", default=None, help="comma-separated, from " + ",".join(METHODS))
+    bench.add_argument("--algo", choices=ALGOS, default=None)
+    bench.add_argument("--jobs", type=_positive_int, default=None, help="parallel runs (default: CPU count)")
+    bench.set_defaults(func=cmd_benchmark)
+
+    demo = sub.add_parser(
+        "demo", help="the end-to-end demo (quick preset, a few minutes)", description=cmd_demo.__doc__
+    )
+    demo.add_argument("--out", default="runs/demo", help="output folder (default: runs/demo)")
+    demo.add_argument("--jobs", type=_positive_int, default=None)
+    demo.set_defaults(func=cmd_demo)
     return parser
 
 
@@ -312,6 +387,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sb3-latent-bonus`` console script."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "benchmark" and args.out is None:
+        args.out = f"runs/benchmark-{args.preset}"
     try:
         return int(args.func(args))
     except (CLIError, ValueError, FileNotFoundError) as exc:

@@ -8,6 +8,7 @@ learned encoder's ``z``), ``oracle`` (``o_0``), ``full`` (the whole state), ``ac
 
 from __future__ import annotations
 
+import itertools
 import json
 import time
 from dataclasses import asdict, dataclass, field
@@ -69,7 +70,8 @@ class RunSpec:
             raise ValueError("method 'latent' needs encoder=PATH (from train-encoder)")
         if self.total_steps < self.n_envs * self.n_steps:
             raise ValueError(
-                f"total_steps={self.total_steps} is less than one rollout (n_envs * n_steps = {self.n_envs * self.n_steps})"
+                f"total_steps={self.total_steps} is less than one rollout "
+                f"(n_envs * n_steps = {self.n_envs * self.n_steps})"
             )
 
     @property
@@ -105,7 +107,7 @@ def summarise(
     curve_steps: list[float] = []
     curve_return: list[float | None] = []
     curve_success: list[float | None] = []
-    for lo, hi in zip(edges[:-1], edges[1:]):
+    for lo, hi in itertools.pairwise(edges):
         m = (steps > lo) & (steps <= hi)
         curve_steps.append(float(hi))
         curve_return.append(float(returns[m].mean()) if m.any() else None)  # None: no episode ended there
@@ -139,7 +141,8 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     out = Path(out_dir)
     done = out / RESULTS_FILE
     if done.exists():
-        return json.loads(done.read_text())  # type: ignore[no-any-return]
+        loaded: dict[str, Any] = json.loads(done.read_text())
+        return loaded
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(asdict(spec), indent=1) + "\n")
     torch.set_num_threads(1)

@@ -1,0 +1,283 @@
+"""The paper's comparison as one resumable command: prior tasks -> encoder -> every method on
+held-out new tasks x seeds -> aggregate table, JSON and figures.
+
+Presets (``PRESETS``): ``quick`` (minutes; the demo and CI use it), ``paper`` (TRPO, 10 new
+tasks, 5 seeds, all five methods) and ``paper-ppo`` (the same grid with PPO). Runs execute in
+parallel processes; a run whose folder holds results is never redone, so a long preset can be
+completed over several sittings.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+import warnings
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sb3_latent_bonus.experiments.aggregate import probability_of_improvement, stratified_bootstrap_ci
+from sb3_latent_bonus.experiments.run import METHODS, RESULTS_FILE, RunSpec, run_one
+
+
+@dataclass
+class BenchmarkConfig:
+    """A benchmark grid.
+
+    :param algo: ``"trpo"`` or ``"ppo"``.
+    :param methods: methods to compare (``latent`` is ours).
+    :param n_prior: prior tasks for the encoder.
+    :param prior_steps: logged steps per prior task (scripted collection).
+    :param encoder_epochs: encoder training epochs.
+    :param n_new: held-out new tasks.
+    :param seeds: seeds per task and method.
+    :param total_steps: training steps per run.
+    :param beta: bonus weight or schedule (the same for every state-bonus method).
+    :param success_threshold: bonus switch-off threshold (the same for every method).
+    :param n_envs: envs per run.
+    :param n_steps: rollout length per env.
+    """
+
+    algo: str = "trpo"
+    methods: list[str] = field(default_factory=lambda: ["latent", "oracle", "full"])
+    n_prior: int = 10
+    prior_steps: int = 20_000
+    encoder_epochs: int = 20
+    n_new: int = 3
+    seeds: int = 2
+    total_steps: int = 61_440
+    beta: float | dict[str, Any] = 0.1
+    success_threshold: float | None = None
+    n_envs: int = 8
+    n_steps: int = 256
+
+    def __post_init__(self) -> None:
+        unknown = [m for m in self.methods if m not in METHODS]
+        if unknown:
+            raise ValueError(f"methods must be among {METHODS}, got {unknown}")
+        for name in ("n_prior", "n_new", "seeds", "total_steps", "prior_steps", "encoder_epochs"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> BenchmarkConfig:
+        known = set(cls.__dataclass_fields__)
+        unknown = set(d) - known
+        if unknown:
+            raise ValueError(f"unknown benchmark settings {sorted(unknown)}; known: {sorted(known)}")
+        return cls(**d)
+
+
+PRESETS: dict[str, BenchmarkConfig] = {
+    "quick": BenchmarkConfig(),
+    "paper": BenchmarkConfig(
+        algo="trpo",
+        methods=list(METHODS),
+        prior_steps=60_000,
+        encoder_epochs=60,
+        n_new=10,
+        seeds=5,
+        total_steps=200_000,
+    ),
+    "paper-ppo": BenchmarkConfig(
+        algo="ppo", methods=list(METHODS), prior_steps=60_000, encoder_epochs=60, n_new=10, seeds=5, total_steps=200_000
+    ),
+}
+
+
+def _run(spec: RunSpec, folder: str) -> dict[str, Any]:
+    return run_one(spec, folder)
+
+
+def run_specs(config: BenchmarkConfig, encoder: str | None) -> list[RunSpec]:
+    """Every run of the grid, in a fixed order."""
+    from sb3_latent_bonus.envs.tasks import task_split
+
+    specs = []
+    for task_id in task_split(0, config.n_new).new:
+        for seed in range(config.seeds):
+            for method in config.methods:
+                specs.append(
+                    RunSpec(
+                        method=method,
+                        algo=config.algo,
+                        task_id=task_id,
+                        seed=seed,
+                        total_steps=config.total_steps,
+                        n_envs=config.n_envs,
+                        n_steps=config.n_steps,
+                        beta=config.beta,
+                        success_threshold=config.success_threshold,
+                        encoder=encoder if method == "latent" else None,
+                    )
+                )
+    return specs
+
+
+def run_benchmark(
+    config: BenchmarkConfig,
+    out_dir: str | Path,
+    n_jobs: int | None = None,
+    progress: Callable[[str], None] = print,
+) -> dict[str, Any]:
+    """Run (or resume) the grid in ``out_dir`` and write ``results.json``, ``table.md`` and the
+    figures. Returns the aggregate."""
+    from sb3_latent_bonus.collect import collect_prior_tasks
+    from sb3_latent_bonus.data import PriorTaskDataset
+    from sb3_latent_bonus.encoder import plot_history, train_encoder
+    from sb3_latent_bonus.envs.tasks import task_split
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.json").write_text(json.dumps(asdict(config), indent=1) + "\n")
+    t0 = time.perf_counter()
+    encoder: str | None = None
+    if "latent" in config.methods:
+        encoder_path = out / "encoder.pt"
+        if not encoder_path.exists():
+            progress(f"[prior] collecting {config.n_prior} prior tasks x {config.prior_steps} steps")
+            collect_prior_tasks(out / "prior", task_split(config.n_prior, 0).prior, config.prior_steps, n_jobs=n_jobs)
+            progress("[encoder] training")
+            net, history = train_encoder(
+                PriorTaskDataset(out / "prior"), input_indices=range(16), epochs=config.encoder_epochs
+            )
+            net.save(encoder_path)
+            plot_history(history, out / "encoder_loss.png")
+        encoder = str(encoder_path)
+    specs = run_specs(config, encoder)
+    todo = [s for s in specs if not (out / "runs" / s.run_id / RESULTS_FILE).exists()]
+    progress(f"[runs] {len(specs)} runs, {len(specs) - len(todo)} already done, {len(todo)} to go")
+    jobs = max(1, min(n_jobs or os.cpu_count() or 1, len(todo) or 1))
+    finished = len(specs) - len(todo)
+    if todo:
+        with ProcessPoolExecutor(jobs) as pool:
+            futures = {pool.submit(_run, s, str(out / "runs" / s.run_id)): s for s in todo}
+            for future in as_completed(futures):
+                r = future.result()
+                finished += 1
+                progress(
+                    f"[runs] {finished}/{len(specs)} {r['run_id']}: final success {r['final_success']:.2f} "
+                    f"({r['seconds']:.0f} s)"
+                )
+    results = [json.loads((out / "runs" / s.run_id / RESULTS_FILE).read_text()) for s in specs]
+    summary = aggregate(results, config)
+    summary["wall_seconds_this_sitting"] = time.perf_counter() - t0
+    (out / "results.json").write_text(json.dumps(summary, indent=1) + "\n")
+    (out / "table.md").write_text(markdown_table(summary) + "\n")
+    plot_curves(results, config, out / "success_curves.png")
+    return summary
+
+
+def _scores(results: list[dict[str, Any]], method: str, key: str, config: BenchmarkConfig) -> np.ndarray:
+    """``(seeds, tasks)`` table of ``key`` for ``method``."""
+    tasks = sorted({r["spec"]["task_id"] for r in results})
+    table = np.full((config.seeds, len(tasks)), np.nan)
+    for r in results:
+        if r["spec"]["method"] == method:
+            value = r[key]
+            if key == "steps_to_first_success":
+                value = config.total_steps if value is None else value  # never: the whole budget
+            table[r["spec"]["seed"], tasks.index(r["spec"]["task_id"])] = value
+    return table
+
+
+def aggregate(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[str, Any]:
+    """IQM with stratified-bootstrap 95% CIs per method, and P(ours > baseline)."""
+    methods: dict[str, Any] = {}
+    for m in config.methods:
+        entry: dict[str, Any] = {}
+        for key in ("final_success", "final_return", "steps_to_first_success"):
+            point, low, high = stratified_bootstrap_ci(_scores(results, m, key, config), n_resamples=2000)
+            entry[key] = {"iqm": point, "ci95": [low, high]}
+        entry["solved_fraction"] = float((_scores(results, m, "final_success", config) >= 0.8).mean())
+        methods[m] = entry
+    poi = {}
+    if "latent" in config.methods:
+        ours = _scores(results, "latent", "final_success", config)
+        for m in config.methods:
+            if m != "latent":
+                poi[m] = probability_of_improvement(ours, _scores(results, m, "final_success", config))
+    return {
+        "config": asdict(config),
+        "methods": methods,
+        "probability_of_improvement_latent_over": poi,
+        "runs": [
+            {k: r[k] for k in ("run_id", "final_success", "final_return", "steps_to_first_success", "seconds")}
+            for r in results
+        ],
+    }
+
+
+def markdown_table(summary: dict[str, Any]) -> str:
+    """The aggregate as a markdown table."""
+    c = summary["config"]
+    lines = [
+        f"{c['algo'].upper()}, {c['n_new']} new tasks x {c['seeds']} seeds, {c['total_steps']} steps per run; "
+        "IQM [95% stratified-bootstrap CI]",
+        "",
+        "| method | final success | final return | steps to first success | solved (>= 0.8) | P(latent > method) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for m, e in summary["methods"].items():
+        fs, fr, st = e["final_success"], e["final_return"], e["steps_to_first_success"]
+        poi = summary["probability_of_improvement_latent_over"].get(m)
+        lines.append(
+            f"| {m} | {fs['iqm']:.3f} [{fs['ci95'][0]:.3f}, {fs['ci95'][1]:.3f}] "
+            f"| {fr['iqm']:.2f} [{fr['ci95'][0]:.2f}, {fr['ci95'][1]:.2f}] "
+            f"| {st['iqm']:.0f} [{st['ci95'][0]:.0f}, {st['ci95'][1]:.0f}] "
+            f"| {e['solved_fraction']:.0%} | {'' if poi is None else f'{poi:.2f}'} |"
+        )
+    return "\n".join(lines)
+
+
+def plot_curves(results: list[dict[str, Any]], config: BenchmarkConfig, path: str | Path) -> Path:
+    """Success-rate and return curves per method: mean over runs with a bootstrap 95% band."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), dpi=120)
+    rng = np.random.default_rng(0)
+    for m in config.methods:
+        runs = [r for r in results if r["spec"]["method"] == m]
+        if not runs:
+            continue
+        steps = np.array(runs[0]["curve"]["steps"])
+        for ax, key in zip(axes, ("success", "return")):
+            y = np.array([[np.nan if v is None else v for v in r["curve"][key]] for r in runs], dtype=float)
+            with warnings.catch_warnings():  # bins where no episode ended are NaN, and stay gaps
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean = np.nanmean(y, axis=0)
+                boots = np.array([np.nanmean(y[rng.integers(0, len(y), len(y))], axis=0) for _ in range(500)])
+                low, high = np.nanpercentile(boots, [2.5, 97.5], axis=0)
+            (line,) = ax.plot(steps, mean, label=m)
+            ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.2)
+    axes[0].set_ylabel("success rate (episodes with reward)")
+    axes[1].set_ylabel("task return per episode")
+    for ax in axes:
+        ax.set_xlabel("env steps")
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{config.algo.upper()}: {config.n_new} new tasks x {config.seeds} seeds (mean, 95% bootstrap band)")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def config_with(preset: str, overrides: dict[str, Any]) -> BenchmarkConfig:
+    """A preset with some settings replaced (from flags or a config file)."""
+    if preset not in PRESETS:
+        raise ValueError(f"preset must be one of {sorted(PRESETS)}, got {preset!r}")
+    base = PRESETS[preset]
+    known = set(BenchmarkConfig.__dataclass_fields__)
+    unknown = set(overrides) - known
+    if unknown:
+        raise ValueError(f"unknown benchmark settings {sorted(unknown)}; known: {sorted(known)}")
+    return replace(base, **overrides)

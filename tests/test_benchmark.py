@@ -1,0 +1,62 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sb3_latent_bonus.cli import main
+from sb3_latent_bonus.experiments.benchmark import PRESETS, BenchmarkConfig, config_with, run_benchmark
+
+TINY = BenchmarkConfig(
+    methods=["latent", "oracle", "none"],
+    n_prior=2,
+    prior_steps=600,
+    encoder_epochs=1,
+    n_new=1,
+    seeds=2,
+    total_steps=256,
+    n_envs=2,
+    n_steps=64,
+)
+
+
+def test_benchmark_writes_outputs_and_resumes(tmp_path: Path) -> None:
+    messages: list[str] = []
+    summary = run_benchmark(TINY, tmp_path, n_jobs=2, progress=messages.append)
+    assert "6 runs, 0 already done, 6 to go" in " ".join(messages)
+    for name in ("results.json", "table.md", "success_curves.png", "config.json", "encoder.pt"):
+        assert (tmp_path / name).stat().st_size > 0
+    assert set(summary["methods"]) == {"latent", "oracle", "none"}
+    assert set(summary["probability_of_improvement_latent_over"]) == {"oracle", "none"}
+    assert len(summary["runs"]) == 6
+    table = (tmp_path / "table.md").read_text()
+    assert "| latent |" in table and "IQM" in table
+    messages.clear()
+    again = run_benchmark(TINY, tmp_path, n_jobs=2, progress=messages.append)
+    assert "6 runs, 6 already done, 0 to go" in " ".join(messages)
+    assert again["runs"] == summary["runs"]
+
+
+def test_config_round_trip_and_overrides(tmp_path: Path) -> None:
+    saved = json.loads(json.dumps(TINY.__dict__))
+    assert BenchmarkConfig.from_dict(saved) == TINY
+    assert config_with("paper", {"seeds": 7}).seeds == 7
+    assert PRESETS["paper"].n_new == 10 and PRESETS["paper"].seeds >= 5 and len(PRESETS["paper"].methods) == 5
+    with pytest.raises(ValueError, match="unknown benchmark settings"):
+        config_with("quick", {"sedes": 3})
+    with pytest.raises(ValueError, match="preset must be one of"):
+        config_with("huge", {})
+    with pytest.raises(ValueError, match="methods must be among"):
+        BenchmarkConfig(methods=["magic"])
+
+
+def test_cli_benchmark_reads_a_yaml_config(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    cfg = tmp_path / "bench.yaml"
+    cfg.write_text("methods: [oracle, none]\nn_new: 1\nseeds: 1\ntotal_steps: 128\nn_envs: 2\nn_steps: 64\n")
+    assert main(["benchmark", "--config", str(cfg), "--out", str(tmp_path / "b"), "--jobs", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "| oracle |" in out and "table:" in out
+    assert json.loads((tmp_path / "b" / "config.json").read_text())["methods"] == ["oracle", "none"]
+    assert main(["benchmark", "--config", str(tmp_path / "missing.yaml")]) == 2
+    assert "--config: no such file" in capsys.readouterr().err
