@@ -421,10 +421,9 @@ def train_encoder(
 
 def plot_history(history: EncoderHistory, path: str | Path) -> Path:
     """PNG of the train and validation loss curves."""
-    import matplotlib
+    from sb3_latent_bonus.plotting import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(5, 3.2), dpi=120)
     epochs = np.arange(1, len(history.train_loss) + 1)
@@ -436,9 +435,4 @@ def plot_history(history: EncoderHistory, path: str | Path) -> Path:
     ax.set_yscale("log")
     ax.legend()
     ax.set_title("multi-headed reward encoder")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

@@ -234,10 +234,9 @@ def auc(scores: np.ndarray, labels: np.ndarray) -> float:
 
 def plot_report(report: EncoderReport, path: str | Path) -> Path:
     """Bar charts: sensitivity share and the two probe views per factor."""
-    import matplotlib
+    from sb3_latent_bonus.plotting import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     f = report.factors
     x = np.arange(len(f))
@@ -254,12 +253,7 @@ def plot_report(report: EncoderReport, path: str | Path) -> Path:
     axes[1].legend(fontsize=8)
     for ax in axes:
         ax.set_xticks(x, f, rotation=45)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def reward_quality(net: Any, dataset: Any, val_idx: Sequence[np.ndarray]) -> dict[str, Any]:

@@ -80,7 +80,26 @@ class _EpisodeTracker:
         self.returns[i], self.lengths[i], self.success[i] = 0.0, 0, False
 
 
-class LatentEntropyBonusWrapper(gym.Wrapper[Any, Any, Any, Any]):
+class _BonusState:
+    """What both wrappers expose of their bonus model: the freeze flag and saving."""
+
+    bonus_model: BonusModel
+
+    @property
+    def training(self) -> bool:
+        """False freezes the bonus (evaluation): no latents recorded, no normaliser update."""
+        return self.bonus_model.training
+
+    @training.setter
+    def training(self, value: bool) -> None:
+        self.bonus_model.training = bool(value)
+
+    def save_bonus(self, path: str | Path) -> Path:
+        """Save the bonus state (see :meth:`BonusModel.save`), e.g. beside ``model.save``."""
+        return self.bonus_model.save(path)
+
+
+class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
     """Adds the latent entropy bonus ``beta * (-log p(z))`` to a gymnasium env's reward.
 
     ``env = LatentEntropyBonusWrapper(gym.make(...), encoder="encoder.pt", beta=0.1)``
@@ -139,21 +158,8 @@ class LatentEntropyBonusWrapper(gym.Wrapper[Any, Any, Any, Any]):
         self._episode = _EpisodeTracker(1)
         return self.env.reset(**kwargs)
 
-    @property
-    def training(self) -> bool:
-        """False freezes the bonus (evaluation): no latents recorded, no normaliser update."""
-        return self.bonus_model.training
 
-    @training.setter
-    def training(self, value: bool) -> None:
-        self.bonus_model.training = bool(value)
-
-    def save_bonus(self, path: str | Path) -> Path:
-        """Save the bonus state (see :meth:`BonusModel.save`)."""
-        return self.bonus_model.save(path)
-
-
-class VecLatentEntropyBonus(VecEnvWrapper):
+class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
     """The VecEnv twin of :class:`LatentEntropyBonusWrapper`: scores all envs in one batch, in
     the main process.
 
@@ -255,19 +261,6 @@ class VecLatentEntropyBonus(VecEnvWrapper):
         for j in ended.tolist():
             self._episode.end(j, model, infos[j])
         return obs, total, dones, infos
-
-    @property
-    def training(self) -> bool:
-        """False freezes the bonus (evaluation): no latents recorded, no normaliser update."""
-        return self.bonus_model.training
-
-    @training.setter
-    def training(self, value: bool) -> None:
-        self.bonus_model.training = bool(value)
-
-    def save_bonus(self, path: str | Path) -> Path:
-        """Save the bonus state (see :meth:`BonusModel.save`), e.g. beside ``model.save``."""
-        return self.bonus_model.save(path)
 
     @classmethod
     def load(cls, path: str | Path, venv: VecEnv) -> VecLatentEntropyBonus:

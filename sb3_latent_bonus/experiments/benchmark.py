@@ -237,10 +237,9 @@ def markdown_table(summary: dict[str, Any]) -> str:
 
 def plot_curves(results: list[dict[str, Any]], config: BenchmarkConfig, path: str | Path) -> Path:
     """Success-rate and return curves per method: mean over runs with a bootstrap 95% band."""
-    import matplotlib
+    from sb3_latent_bonus.plotting import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), dpi=120)
     rng = np.random.default_rng(0)
@@ -264,11 +263,7 @@ def plot_curves(results: list[dict[str, Any]], config: BenchmarkConfig, path: st
         ax.set_xlabel("env steps")
         ax.legend(fontsize=8)
     fig.suptitle(f"{config.algo.upper()}: {config.n_new} new tasks x {config.seeds} seeds (mean, 95% bootstrap band)")
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def config_with(preset: str, overrides: dict[str, Any]) -> BenchmarkConfig:
