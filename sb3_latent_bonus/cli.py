@@ -124,6 +124,7 @@ def cmd_train_encoder(args: argparse.Namespace) -> int:
         input_indices=inputs,
         epochs=args.epochs,
         steps_per_epoch=args.steps_per_epoch,
+        patience=args.patience,
         seed=args.seed,
         progress=True,
     )
@@ -307,7 +308,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--method", choices=["ppo", "scripted"], default="scripted", help="how tasks are solved (default: scripted)"
     )
     collect.add_argument(
-        "--steps", type=_positive_int, default=None, help="steps per task (default: 120k ppo, 60k scripted)"
+        "--steps", type=_positive_int, default=None, help="steps per task (default: 120k ppo, 100k scripted)"
     )
     collect.add_argument("--jobs", type=_positive_int, default=None, help="parallel processes (default: CPU count)")
     collect.add_argument("--fixed-layout", action="store_true", help="keep each task's distractor layout fixed")
@@ -325,6 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     train.add_argument("--epochs", type=_positive_int, default=60)
     train.add_argument("--steps-per-epoch", type=_positive_int, default=200)
+    train.add_argument("--patience", type=_positive_int, default=10, help="early-stopping patience in epochs")
     train.add_argument("--seed", type=int, default=0)
     train.set_defaults(func=cmd_train_encoder)
 

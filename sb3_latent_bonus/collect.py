@@ -5,8 +5,8 @@ to get them here:
 
 - ``method="scripted"`` (default): a noisy scripted pushing controller
   (:class:`~sb3_latent_bonus.envs.scripted.ScriptedPusher`, noise drawn per episode), logged
-  with :class:`~sb3_latent_bonus.data.RolloutWriter`: about 1.3 s per 60k-step task, 15-23% of
-  the steps rewarded.
+  with :class:`~sb3_latent_bonus.data.RolloutWriter`: a few seconds per 100k-step task, 6-10%
+  of the steps rewarded.
 - ``method="ppo"`` (the paper's premise: logs of real training runs): train SB3 PPO on each
   prior task with a dense shaping reward, ``-(d(pusher, o) + d(o, goal))`` scaled by
   ``shaping_scale``, added to the sparse task reward;
@@ -89,7 +89,7 @@ def _env_kwargs(task_id: int, randomize_distractors: bool, env_kwargs: dict[str,
 def collect_task_scripted(
     path: str | Path,
     task_id: int,
-    steps: int = 60_000,
+    steps: int = 100_000,
     noise: float = 0.5,
     randomize_distractors: bool = True,
     max_episode_steps: int = 100,
@@ -200,7 +200,7 @@ def collect_prior_tasks(
 
     :param out_dir: the dataset folder (read it back with ``PriorTaskDataset(out_dir)``).
     :param task_ids: prior-task ids (e.g. ``task_split(10, 0).prior``).
-    :param steps_per_task: steps to log per task (default 120k for ``"ppo"``, 60k for ``"scripted"``).
+    :param steps_per_task: steps to log per task (default 120k for ``"ppo"``, 100k for ``"scripted"``).
     :param method: ``"ppo"`` or ``"scripted"`` (see the module docs).
     :param n_jobs: worker processes (default: the CPU count).
     :param seed: base seed; task ``k`` uses ``seed + k``.
@@ -211,7 +211,7 @@ def collect_prior_tasks(
         raise ValueError(f"method must be one of {COLLECT_METHODS}, got {method!r}")
     if not task_ids:
         raise ValueError("task_ids is empty: pass at least one prior-task id")
-    steps = steps_per_task or (120_000 if method == "ppo" else 60_000)
+    steps = steps_per_task or (120_000 if method == "ppo" else 100_000)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results: list[CollectResult] = []

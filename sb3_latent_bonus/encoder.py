@@ -296,7 +296,7 @@ def train_encoder(
     weight_decay: float = 0.0,
     rewarded_fraction: float = 0.25,
     val_fraction: float = 0.1,
-    patience: int = 5,
+    patience: int = 10,
     seed: int = 0,
     progress: bool = False,
 ) -> tuple[MultiHeadRewardNet, EncoderHistory]:

@@ -25,6 +25,10 @@ import numpy as np
 
 from sb3_latent_bonus.features import FeatureMap
 
+#: A factor whose positions vary less than this (standard deviation, arena units) within a new
+#: task's rollouts is not probed there: its R^2 would measure noise.
+MIN_WITHIN_STD = 0.01
+
 
 def poly_features(z: np.ndarray, degree: int = 3) -> np.ndarray:
     """All monomials of the columns of ``z`` up to ``degree`` (with a constant column)."""
@@ -196,7 +200,7 @@ def inspect_feature_map(
         scores = []
         for task_states in new_task_states:
             s = np.asarray(task_states, dtype=np.float64)
-            if s[:, sl].std(0).max() < 1e-4:  # the factor does not move in this task
+            if s[:, sl].std(0).max() < MIN_WITHIN_STD:  # the factor (almost) does not move in this task
                 continue
             scores.append(probe_r2(feature_map(s), s[:, sl], rng))
         within[f] = float(np.nanmean(scores)) if scores else float("nan")

@@ -98,7 +98,9 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         start of a task (default (0.2, 0.5): close enough that exploring around the start finds
         the object, far enough that the pusher never starts touching it).
     :param damping: fraction of its velocity a free object keeps after one second (pymunk's
-        ``Space.damping``; default 0.05: strong top-down friction).
+        ``Space.damping``; default 0.5: a pushed object slides on for a while, as on a table.
+        At 0.05, the prototype's value read as pymunk's damping, TRPO with the oracle bonus never
+        solved a new task in 300k steps; at 0.5 it solved one of two; see the docs).
     :param friction: Coulomb friction of every shape (objects, pusher, walls; default 0.5).
     :param pusher_speed: pusher speed for an action of norm 1 per axis, units/second (default 1).
     :param dt: seconds per env step (default 0.02).
@@ -125,7 +127,7 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         reward_type: str = "linear",
         goal_distance: tuple[float, float] = (0.4, 0.8),
         pusher_distance: tuple[float, float] = (0.2, 0.5),
-        damping: float = 0.05,
+        damping: float = 0.5,
         friction: float = 0.5,
         pusher_speed: float = 1.0,
         dt: float = 0.02,

@@ -78,14 +78,20 @@ PRESETS: dict[str, BenchmarkConfig] = {
     "paper": BenchmarkConfig(
         algo="trpo",
         methods=list(METHODS),
-        prior_steps=60_000,
+        prior_steps=100_000,
         encoder_epochs=60,
         n_new=10,
         seeds=5,
         total_steps=200_000,
     ),
     "paper-ppo": BenchmarkConfig(
-        algo="ppo", methods=list(METHODS), prior_steps=60_000, encoder_epochs=60, n_new=10, seeds=5, total_steps=200_000
+        algo="ppo",
+        methods=list(METHODS),
+        prior_steps=100_000,
+        encoder_epochs=60,
+        n_new=10,
+        seeds=5,
+        total_steps=200_000,
     ),
 }
 
