@@ -47,6 +47,9 @@ def test_finished_runs_are_not_run_again(tmp_path: Path) -> None:
     (tmp_path / "r" / "model.zip").unlink()
     second = run_one(spec, tmp_path / "r")
     assert second == first and not (tmp_path / "r" / "model.zip").exists()
+    changed = RunSpec(method="none", total_steps=256, n_envs=2, n_steps=64, algo_kwargs={"batch_size": 64})
+    with pytest.raises(ValueError, match="holds a finished run with other settings"):
+        run_one(changed, tmp_path / "r")
 
 
 def test_summarise_by_hand() -> None:

@@ -142,6 +142,11 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     done = out / RESULTS_FILE
     if done.exists():
         loaded: dict[str, Any] = json.loads(done.read_text())
+        if loaded.get("spec") != json.loads(json.dumps(asdict(spec))):
+            raise ValueError(
+                f"{out} holds a finished run with other settings ({loaded.get('run_id')}); "
+                "use another output folder, or delete it to run again"
+            )
         return loaded
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(asdict(spec), indent=1) + "\n")
