@@ -38,7 +38,9 @@ def main() -> None:
     dataset = PriorTaskDataset(out / "prior")
     print(dataset)
 
-    # 2. the encoder (the goal is left out of its input), and what z encodes
+    # 2. the encoder (the goal is left out of its input), and what z encodes. At this small
+    #    scale (20k states per task, 15 epochs) o_0 carries about 60% of z's sensitivity; the
+    #    CLI defaults (100k states, 60 epochs) reach about 88% (docs: "The multi-headed reward encoder").
     net, _ = train_encoder(dataset, input_indices=range(16), epochs=15, progress=True)
     net.save(out / "encoder.pt")
     states = np.concatenate([log.obs[::10] for log in dataset.tasks])
