@@ -73,26 +73,19 @@ class BenchmarkConfig:
         return cls(**d)
 
 
+_PAPER = BenchmarkConfig(
+    algo="trpo",
+    methods=list(METHODS),
+    prior_steps=100_000,
+    encoder_epochs=60,
+    n_new=10,
+    seeds=5,
+    total_steps=200_000,
+)
 PRESETS: dict[str, BenchmarkConfig] = {
     "quick": BenchmarkConfig(),
-    "paper": BenchmarkConfig(
-        algo="trpo",
-        methods=list(METHODS),
-        prior_steps=100_000,
-        encoder_epochs=60,
-        n_new=10,
-        seeds=5,
-        total_steps=200_000,
-    ),
-    "paper-ppo": BenchmarkConfig(
-        algo="ppo",
-        methods=list(METHODS),
-        prior_steps=100_000,
-        encoder_epochs=60,
-        n_new=10,
-        seeds=5,
-        total_steps=200_000,
-    ),
+    "paper": _PAPER,
+    "paper-ppo": replace(_PAPER, algo="ppo"),
 }
 
 
