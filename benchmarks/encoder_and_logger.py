@@ -37,34 +37,45 @@ def main() -> None:
     parser.add_argument("--data", default=None, help="a prior-task dataset of 10 x 100k states")
     parser.add_argument("--steps", type=int, default=40960, help="PPO steps per logger timing run")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--logger-only", action="store_true", help="skip the encoder timing")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        data = args.data
-        if data is None:
-            data = str(Path(tmp) / "prior")
-            t0 = time.perf_counter()
-            collect_prior_tasks(data, slb.task_split(10, 0).prior, 100_000, method="scripted", n_jobs=2)
-            print(f"collected 10 x 100k scripted states in {time.perf_counter() - t0:.1f} s")
-        dataset = PriorTaskDataset(data)
-        print(dataset)
-        torch.set_num_threads(2)
+        if not args.logger_only:
+            time_encoder(args.data, Path(tmp))
+        time_logger(args.steps, args.repeats, Path(tmp))
+
+
+def time_encoder(data: str | None, tmp: Path) -> None:
+    """Collect (unless ``data``) and train the encoder on 10 x 100k states; print the time."""
+    if data is None:
+        data = str(tmp / "prior")
         t0 = time.perf_counter()
-        _, history = train_encoder(dataset, input_indices=list(range(dataset.obs_shape[0] - 2)))
-        print(
-            f"encoder training: {time.perf_counter() - t0:.1f} s wall (2 torch threads), "
-            f"{len(history.train_loss)} epochs, best {history.best_epoch + 1}, val loss {min(history.val_loss):.5f}"
-        )
-        torch.set_num_threads(1)
-        plain, logged = [], []
-        for r in range(args.repeats):
-            plain.append(ppo_run(args.steps, None))
-            logged.append(ppo_run(args.steps, Path(tmp) / f"log_{r}"))
-        ratio = min(logged) / min(plain)
-        median = statistics.median(a / b for a, b in zip(logged, plain))
-        print(
-            f"RolloutLogger on PPO (8 envs, {args.steps} steps): {min(plain):.2f} s plain, {min(logged):.2f} s logged, "
-            f"ratio {ratio:.3f} (median of repeats {median:.3f})"
-        )
+        collect_prior_tasks(data, slb.task_split(10, 0).prior, 100_000, method="scripted", n_jobs=2)
+        print(f"collected 10 x 100k scripted states in {time.perf_counter() - t0:.1f} s")
+    dataset = PriorTaskDataset(data)
+    print(dataset)
+    torch.set_num_threads(2)
+    t0 = time.perf_counter()
+    _, history = train_encoder(dataset, input_indices=list(range(dataset.obs_shape[0] - 2)))
+    print(
+        f"encoder training: {time.perf_counter() - t0:.1f} s wall (2 torch threads), "
+        f"{len(history.train_loss)} epochs, best {history.best_epoch + 1}, val loss {min(history.val_loss):.5f}"
+    )
+
+
+def time_logger(steps: int, repeats: int, tmp: Path) -> None:
+    """PPO with and without RolloutLogger, alternating; print the ratio."""
+    torch.set_num_threads(1)
+    plain, logged = [], []
+    for r in range(repeats):
+        plain.append(ppo_run(steps, None))
+        logged.append(ppo_run(steps, tmp / f"log_{r}"))
+    ratio = min(logged) / min(plain)
+    median = statistics.median(a / b for a, b in zip(logged, plain))
+    print(
+        f"RolloutLogger on PPO (8 envs, {steps} steps): {min(plain):.2f} s plain, {min(logged):.2f} s logged, "
+        f"ratio {ratio:.3f} (median of repeats {median:.3f})"
+    )
 
 
 if __name__ == "__main__":

@@ -118,9 +118,14 @@ def cmd_train_encoder(args: argparse.Namespace) -> int:
             inputs = list(range(n - 2))
         else:
             inputs = [i for part in args.inputs.split(",") for i in _index_range(part, n)]
+    try:
+        hidden = tuple(int(h) for h in args.hidden.split(","))
+    except ValueError:
+        raise CLIError(f"--hidden: expected sizes like 64,64, got {args.hidden!r}") from None
     net, history = train_encoder(
         dataset,
         latent_dim=args.latent_dim,
+        hidden=hidden,
         input_indices=inputs,
         epochs=args.epochs,
         steps_per_epoch=args.steps_per_epoch,
@@ -324,6 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument(
         "--inputs", default="no-goal", help="observation entries the encoder reads: all, no-goal (default) or 0:16,18"
     )
+    train.add_argument("--hidden", default="64,64", help="shared hidden layer sizes (default: 64,64)")
     train.add_argument("--epochs", type=_positive_int, default=60)
     train.add_argument("--steps-per-epoch", type=_positive_int, default=200)
     train.add_argument("--patience", type=_positive_int, default=10, help="early-stopping patience in epochs")

@@ -41,8 +41,8 @@ def _uniform(shape: tuple[int, ...], fan_in: int) -> torch.Tensor:
 
 
 class MultiHeadRewardNet(nn.Module):
-    """Shared ReLU MLP ending in a linear bottleneck ``z`` (size ``latent_dim``), then one head
-    per prior task (``latent_dim -> head_hidden -> 1``).
+    """Shared ReLU MLP (default 64-64) ending in a linear bottleneck ``z`` (size ``latent_dim``),
+    then one head per prior task (``latent_dim -> head_hidden -> 1``).
 
     Input normalisation (``obs_mean``, ``obs_std``) and the statistics of ``z`` over the
     training data (``z_mean``, ``z_std``, used to scale the feature map) are buffers of the
@@ -69,7 +69,7 @@ class MultiHeadRewardNet(nn.Module):
         obs_dim: int,
         n_tasks: int,
         latent_dim: int = 4,
-        hidden: Sequence[int] = (128, 128),
+        hidden: Sequence[int] = (64, 64),
         head_hidden: int = 64,
         input_indices: Sequence[int] | None = None,
     ) -> None:
@@ -286,7 +286,7 @@ def split_indices(
 def train_encoder(
     dataset: PriorTaskDataset,
     latent_dim: int = 4,
-    hidden: Sequence[int] = (128, 128),
+    hidden: Sequence[int] = (64, 64),
     head_hidden: int = 64,
     input_indices: Sequence[int] | None = None,
     epochs: int = 60,
