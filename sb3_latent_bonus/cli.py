@@ -285,6 +285,24 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return code
 
 
+def cmd_explore(args: argparse.Namespace) -> int:
+    """The paper's Appendix C: pure-exploration policies over o_0, z and the full state, and
+    100 trajectories of each (pusher and object)."""
+    from sb3_latent_bonus.experiments.exploration import run_exploration
+
+    if args.encoder and not Path(args.encoder).is_file():
+        raise CLIError(f"--encoder: no such file: {args.encoder}")
+    task = args.task if args.task is not None else task_split(0, 1).new[0]
+    result = run_exploration(args.out, task, args.steps, encoder=args.encoder, episodes=args.episodes, seed=args.seed)
+    for m, s in result["methods"].items():
+        print(
+            f"{m:7s} object moved in {s['object_moved_fraction']:6.1%} of episodes, mean displacement "
+            f"{s['mean_object_displacement']:.3f}, pusher path {s['mean_pusher_path_length']:.2f}"
+        )
+    print(f"figure: {result['figure']}\nresults: {Path(args.out) / 'exploration.json'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``sb3-latent-bonus``."""
     parser = argparse.ArgumentParser(
@@ -381,6 +399,15 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--algo", choices=ALGOS, default=None)
     bench.add_argument("--jobs", type=_positive_int, default=None, help="parallel runs (default: CPU count)")
     bench.set_defaults(func=cmd_benchmark)
+
+    ex = sub.add_parser("explore", help="Appendix C: pure-exploration trajectories", description=cmd_explore.__doc__)
+    ex.add_argument("--encoder", default=None, help="encoder file (adds the z policy)")
+    ex.add_argument("--task", type=int, default=None, help="new-task id (default: the first new task)")
+    ex.add_argument("--steps", type=_positive_int, default=100_000, help="training steps per policy (default: 100000)")
+    ex.add_argument("--episodes", type=_positive_int, default=100, help="trajectories per policy (default: 100)")
+    ex.add_argument("--out", default="runs/explore", help="output folder (default: runs/explore)")
+    ex.add_argument("--seed", type=int, default=0)
+    ex.set_defaults(func=cmd_explore)
 
     demo = sub.add_parser(
         "demo", help="the end-to-end demo (quick preset, a few minutes)", description=cmd_demo.__doc__
