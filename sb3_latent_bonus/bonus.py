@@ -385,7 +385,7 @@ class BonusModel:
         self._pending.clear()
         self._n_pending = 0
         self._since_fit = 0
-        z = np.concatenate([p[0] for p in pending])[-self.max_pending :]
+        z = np.concatenate([p[0] for p in pending])  # at most max_pending (bounded by _record)
         weighted = np.concatenate([p[1] for p in pending])
         raw = np.concatenate([p[2] for p in pending])
         r = self._rollout

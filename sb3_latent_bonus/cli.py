@@ -157,7 +157,7 @@ def cmd_inspect_encoder(args: argparse.Namespace) -> int:
     """Measure which state factors move z: sensitivity shares and probe R^2 (two views)."""
     import numpy as np
 
-    from sb3_latent_bonus.data import PriorTaskDataset
+    from sb3_latent_bonus.data import PriorTaskDataset, load_task_log, task_log_folders
     from sb3_latent_bonus.encoder import MultiHeadRewardNet, split_indices
     from sb3_latent_bonus.envs import ObjectPusherEnv
     from sb3_latent_bonus.inspect_encoder import (
@@ -174,14 +174,14 @@ def cmd_inspect_encoder(args: argparse.Namespace) -> int:
     states = np.concatenate([log.obs[idx] for log, idx in zip(dataset.tasks, val)])
     if args.factors:
         factors = _parse_factors(args.factors)
-        new_states = [log.obs for log in PriorTaskDataset(args.new_data).tasks] if args.new_data else []
     else:
-        n_objects = (dataset.obs_shape[0] - 4) // 2
-        factors = ObjectPusherEnv.observation_factors(n_objects)
-        if args.new_data:
-            new_states = [log.obs for log in PriorTaskDataset(args.new_data, require_rewards=False).tasks]
-        else:
-            new_states = pusher_new_task_states(task_split(0, args.new_tasks).new, seed=args.seed)
+        factors = ObjectPusherEnv.observation_factors((dataset.obs_shape[0] - 4) // 2)
+    if args.new_data:  # rollouts of new tasks: no reward checks
+        new_states = [load_task_log(folder).obs for folder in task_log_folders(args.new_data)]
+    elif args.factors:
+        new_states = []  # another env: no built-in rollouts of its new tasks
+    else:
+        new_states = pusher_new_task_states(task_split(0, args.new_tasks).new, seed=args.seed)
     report = inspect_feature_map(net.feature_map(), states, factors, new_states, seed=args.seed)
     report.reward = reward_quality(net, dataset, val)
     png = plot_report(report, args.png or Path(args.encoder).with_suffix(".inspect.png"))

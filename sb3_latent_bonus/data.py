@@ -364,6 +364,18 @@ def load_task_log(path: str | Path) -> TaskLog:
     return TaskLog(manifest["task_id"], path, **arrays)
 
 
+def task_log_folders(path: str | Path) -> list[Path]:
+    """``path`` itself if it is a task log folder, else the task log folders inside it.
+
+    :raises FileNotFoundError: if there is none.
+    """
+    root = Path(path)
+    folders = [root] if (root / MANIFEST).exists() else sorted(p.parent for p in root.glob(f"*/{MANIFEST}"))
+    if not folders:
+        raise FileNotFoundError(f"no rollout logs in {root}")
+    return folders
+
+
 class PriorTaskDataset:
     """The logs of one or many prior tasks, for training the reward encoder.
 
@@ -371,16 +383,11 @@ class PriorTaskDataset:
         :class:`RolloutWriter`), or one folder holding such folders.
     :param require_rewards: a task with no rewarded step raises (``True``, default) or only
         warns (``False``): its head would learn that reward is always 0.
-
-    >>> # PriorTaskDataset(["logs/task_0", "logs/task_1"]).sample(64, task=0)
     """
 
     def __init__(self, paths: str | Path | Sequence[str | Path], require_rewards: bool = True) -> None:
         if isinstance(paths, (str, Path)):
-            root = Path(paths)
-            paths = [root] if (root / MANIFEST).exists() else sorted(p.parent for p in root.glob(f"*/{MANIFEST}"))
-            if not paths:
-                raise FileNotFoundError(f"no rollout logs in {root}")
+            paths = task_log_folders(paths)
         if len(paths) == 0:
             raise ValueError("PriorTaskDataset needs at least one task log folder, got none")
         self.tasks: list[TaskLog] = [load_task_log(p) for p in paths]

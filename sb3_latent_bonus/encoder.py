@@ -190,12 +190,11 @@ class EncoderFeatures(FeatureMap):
         self._index = net.input_index.numpy().copy()
         self._mean = net.obs_mean.numpy().astype(np.float32)
         self._inv_std = (1.0 / net.obs_std.numpy()).astype(np.float32)
-        layers = [m for m in net.shared if isinstance(m, nn.Linear)]
-        self._mlp = NumpyMLP([1, 1], "relu", np.random.default_rng(0))
-        self._mlp.params = []
-        for layer in layers:
-            self._mlp.params.append(layer.weight.detach().numpy().astype(np.float32).T.copy())
-            self._mlp.params.append(layer.bias.detach().numpy().astype(np.float32).copy())
+        params: list[np.ndarray] = []
+        for layer in (m for m in net.shared if isinstance(m, nn.Linear)):
+            params.append(layer.weight.detach().numpy().astype(np.float32).T.copy())
+            params.append(layer.bias.detach().numpy().astype(np.float32).copy())
+        self._mlp = NumpyMLP.from_params(params, "relu")
         z_std = net.z_std.numpy().astype(np.float64)
         self._z_mean = net.z_mean.numpy().astype(np.float64)
         self._z_scale = self.scale / z_std

@@ -36,6 +36,13 @@ class NumpyMLP:
             self.params.append(rng.uniform(-bound, bound, size=(fan_in, fan_out)))
             self.params.append(rng.uniform(-bound, bound, size=fan_out))
 
+    @classmethod
+    def from_params(cls, params: list[np.ndarray], activation: str) -> NumpyMLP:
+        """An MLP with the given ``[W_0, b_0, W_1, b_1, ...]`` (``W`` of shape ``(in, out)``)."""
+        net = cls([1, 1], activation, np.random.default_rng(0))
+        net.params = list(params)
+        return net
+
     @property
     def n_layers(self) -> int:
         return len(self.params) // 2

@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sb3_latent_bonus.cli import main
@@ -64,3 +65,34 @@ def test_bad_flags_exit_2() -> None:
     assert out.returncode == 0
     for command in ("env-demo", "collect", "train-encoder", "inspect-encoder", "train"):
         assert command in out.stdout
+
+
+def test_inspect_with_named_factors_and_new_task_logs_without_reward(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from sb3_latent_bonus.collect import collect_prior_tasks
+    from sb3_latent_bonus.data import RolloutWriter
+
+    data, enc = tmp_path / "prior", tmp_path / "enc.pt"
+    collect_prior_tasks(data, [0, 1], 800, n_jobs=1)
+    assert main(["train-encoder", str(data), "--out", str(enc), "--epochs", "1", "--steps-per-epoch", "2"]) == 0
+    new = RolloutWriter(tmp_path / "new" / "task_9", 9, (18,))  # a new task's rollouts, never rewarded
+    new.start_episodes(np.zeros((1, 18)))
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        new.add(rng.uniform(-0.5, 0.5, (1, 18)), np.zeros(1), np.zeros(1, bool), np.zeros(1, bool))
+    new.close()
+    capsys.readouterr()
+    args = [
+        "inspect-encoder",
+        str(enc),
+        str(data),
+        "--factors",
+        "o_0=0:2,pusher=14:16",
+        "--new-data",
+        str(tmp_path / "new"),
+    ]
+    assert main([*args, "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert set(report["factors"]) == {"o_0", "pusher"}
+    assert report["n_new_tasks"] == 1

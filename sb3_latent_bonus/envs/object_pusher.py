@@ -482,7 +482,7 @@ class _FastBodies:
                 self.set_velocity, self.pusher_handle = _set_body_velocity, pusher
 
     def read(self) -> np.ndarray:
-        """Return a fresh copy-free view of the current positions (valid until the next read)."""
+        """The current positions: a view of the batch buffer, overwritten by the next read."""
         if self._fast is not None:
             each_body, space, iterator, request, array = self._fast
             array.num = 0
