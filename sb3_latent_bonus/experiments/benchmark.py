@@ -80,7 +80,8 @@ _PAPER = BenchmarkConfig(
     encoder_epochs=60,
     n_new=10,
     seeds=5,
-    total_steps=200_000,
+    total_steps=163_840,  # 80 rollouts of 8 x 256: 250 runs fit about 2 h on 2 cores
+    success_threshold=0.1,  # bonus off once 10% of episodes succeed, as in the runs that solved tasks
 )
 PRESETS: dict[str, BenchmarkConfig] = {
     "quick": BenchmarkConfig(),
