@@ -263,11 +263,12 @@ def _benchmark_config(args: argparse.Namespace) -> object:
 
 def cmd_benchmark(args: argparse.Namespace) -> int:
     """Run (or resume) the paper's comparison: every method on new tasks x seeds, aggregated."""
-    from sb3_latent_bonus.experiments.benchmark import run_benchmark
+    from sb3_latent_bonus.experiments.benchmark import load_config, markdown_table, report_benchmark, run_benchmark
 
-    config = _benchmark_config(args)
-    summary = run_benchmark(config, args.out, n_jobs=args.jobs)  # type: ignore[arg-type]
-    from sb3_latent_bonus.experiments.benchmark import markdown_table
+    if getattr(args, "report_only", False):
+        summary = report_benchmark(load_config(args.out), args.out)
+    else:
+        summary = run_benchmark(_benchmark_config(args), args.out, n_jobs=args.jobs)  # type: ignore[arg-type]
 
     print(markdown_table(summary))
     print(f"table:   {Path(args.out) / 'table.md'}\nfigure:  {Path(args.out) / 'success_curves.png'}")
@@ -398,6 +399,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--methods", default=None, help="comma-separated, from " + ",".join(METHODS))
     bench.add_argument("--algo", choices=ALGOS, default=None)
     bench.add_argument("--jobs", type=_positive_int, default=None, help="parallel runs (default: CPU count)")
+    bench.add_argument(
+        "--report-only",
+        action="store_true",
+        help="aggregate the finished runs of --out (its own config.json; complete tasks only) and run nothing",
+    )
     bench.set_defaults(func=cmd_benchmark)
 
     ex = sub.add_parser("explore", help="Appendix C: pure-exploration trajectories", description=cmd_explore.__doc__)

@@ -1,12 +1,21 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from sb3_latent_bonus.cli import main
-from sb3_latent_bonus.experiments.benchmark import PRESETS, BenchmarkConfig, config_with, run_benchmark
+from sb3_latent_bonus.experiments.benchmark import (
+    PRESETS,
+    BenchmarkConfig,
+    _ratio_text,
+    _ratios,
+    config_with,
+    report_benchmark,
+    run_benchmark,
+)
 
 TINY = BenchmarkConfig(
     methods=["latent", "oracle", "none"],
@@ -60,3 +69,28 @@ def test_cli_benchmark_reads_a_yaml_config(tmp_path: Path, capsys: pytest.Captur
     assert json.loads((tmp_path / "b" / "config.json").read_text())["methods"] == ["oracle", "none"]
     assert main(["benchmark", "--config", str(tmp_path / "missing.yaml")]) == 2
     assert "--config: no such file" in capsys.readouterr().err
+
+
+def test_report_aggregates_complete_tasks_only_and_refuses_other_settings(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    one_seed = replace(TINY, seeds=1, methods=["oracle", "none"])
+    run_benchmark(one_seed, tmp_path, n_jobs=1, progress=lambda _: None)
+    grown = replace(one_seed, n_new=2)  # the second task has no runs yet
+    summary = report_benchmark(grown, tmp_path)
+    assert (summary["tasks_done"], summary["runs_done"], summary["runs_total"]) == (1, 2, 4)
+    assert "partial: 1 of 2 tasks complete" in (tmp_path / "table.md").read_text()
+    with pytest.raises(ValueError, match=r"no new task .* has all its 2 seeds"):
+        report_benchmark(replace(one_seed, seeds=2), tmp_path)
+    with pytest.raises(ValueError, match=r"other settings .* use another --out"):
+        run_benchmark(grown, tmp_path, n_jobs=1, progress=lambda _: None)
+    assert main(["benchmark", "--out", str(tmp_path), "--report-only"]) == 0
+    assert "1 new tasks x 1 seeds" in capsys.readouterr().out
+    assert main(["benchmark", "--out", str(tmp_path / "nothing"), "--report-only"]) == 2
+    assert "is " in capsys.readouterr().err
+
+
+def test_ratios_of_iqm() -> None:
+    methods = {m: {"final_success": {"iqm": v}} for m, v in (("latent", 0.5), ("oracle", 0.25), ("none", 0.0))}
+    assert _ratios(methods) == {"oracle": 2.0, "none": None}
+    assert _ratio_text("none", {"latent_iqm_ratio_over": _ratios(methods), "methods": methods}) == "inf (method 0)"

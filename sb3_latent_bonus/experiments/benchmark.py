@@ -134,6 +134,8 @@ def run_benchmark(
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    if (out / "config.json").is_file() and load_config(out) != config:
+        raise ValueError(f"{out} holds a benchmark with other settings (its config.json); use another --out")
     (out / "config.json").write_text(json.dumps(asdict(config), indent=1) + "\n")
     t0 = time.perf_counter()
     encoder: str | None = None
@@ -164,12 +166,53 @@ def run_benchmark(
                     f"[runs] {finished}/{len(specs)} {r['run_id']}: final success {r['final_success']:.2f} "
                     f"({r['seconds']:.0f} s)"
                 )
-    results = [json.loads((out / "runs" / s.run_id / RESULTS_FILE).read_text()) for s in specs]
-    summary = aggregate(results, config)
+    summary = report_benchmark(config, out, encoder)
     summary["wall_seconds_this_sitting"] = time.perf_counter() - t0
     (out / "results.json").write_text(json.dumps(summary, indent=1) + "\n")
+    return summary
+
+
+def load_config(out_dir: str | Path) -> BenchmarkConfig:
+    """The grid a benchmark folder was run with (its ``config.json``)."""
+    path = Path(out_dir) / "config.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} not found: is {out_dir} a benchmark folder (--out)?")
+    return BenchmarkConfig.from_dict(json.loads(path.read_text()))
+
+
+def report_benchmark(config: BenchmarkConfig, out_dir: str | Path, encoder: str | None = None) -> dict[str, Any]:
+    """Aggregate the finished runs of ``out_dir`` and write ``results.json``, ``table.md`` and
+    ``success_curves.png``; runs nothing.
+
+    While a grid is incomplete only the tasks whose every seed and method has finished are
+    aggregated (so every method is compared on the same tasks); ``tasks_done`` and
+    ``runs_done`` say how much of the grid that is.
+    """
+    out = Path(out_dir)
+    if encoder is None and "latent" in config.methods:
+        encoder = str(out / "encoder.pt")
+    specs = run_specs(config, encoder)
+    done = {s.run_id: out / "runs" / s.run_id / RESULTS_FILE for s in specs}
+    finished = {k for k, v in done.items() if v.exists()}
+    complete_tasks = [
+        t for t in dict.fromkeys(s.task_id for s in specs) if all(s.run_id in finished for s in specs if s.task_id == t)
+    ]
+    if not complete_tasks:
+        raise ValueError(
+            f"no new task of {out} has all its {config.seeds} seeds x {len(config.methods)} methods finished yet "
+            f"({len(finished)} of {len(specs)} runs done)"
+        )
+    results = [json.loads(done[s.run_id].read_text()) for s in specs if s.task_id in complete_tasks]
+    shown = replace(config, n_new=len(complete_tasks))
+    summary = aggregate(results, shown)
+    summary["config"] = asdict(config)
+    summary["tasks_done"] = len(complete_tasks)
+    summary["runs_done"] = len(finished)
+    summary["runs_total"] = len(specs)
+    summary["run_seconds_total"] = float(sum(r["seconds"] for r in results))
+    (out / "results.json").write_text(json.dumps(summary, indent=1) + "\n")
     (out / "table.md").write_text(markdown_table(summary) + "\n")
-    plot_curves(results, config, out / "success_curves.png")
+    plot_curves(results, shown, out / "success_curves.png")
     return summary
 
 
@@ -206,6 +249,7 @@ def aggregate(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[st
         "config": asdict(config),
         "methods": methods,
         "probability_of_improvement_latent_over": poi,
+        "latent_iqm_ratio_over": _ratios(methods),
         "runs": [
             {k: r[k] for k in ("run_id", "final_success", "final_return", "steps_to_first_success", "seconds")}
             for r in results
@@ -213,15 +257,40 @@ def aggregate(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[st
     }
 
 
+def _ratios(methods: dict[str, Any]) -> dict[str, float | None]:
+    """IQM final success of latent divided by each other method's (None when that one is 0)."""
+    if "latent" not in methods:
+        return {}
+    ours = methods["latent"]["final_success"]["iqm"]
+    ratios: dict[str, float | None] = {}
+    for m, e in methods.items():
+        if m != "latent":
+            theirs = e["final_success"]["iqm"]
+            ratios[m] = float(ours / theirs) if theirs > 0 else None
+    return ratios
+
+
+def _ratio_text(method: str, summary: dict[str, Any]) -> str:
+    ratios = summary.get("latent_iqm_ratio_over", {})
+    if method not in ratios:
+        return ""
+    if ratios[method] is not None:
+        return f"{ratios[method]:.2f}"
+    return "both 0" if summary["methods"]["latent"]["final_success"]["iqm"] == 0 else "inf (method 0)"
+
+
 def markdown_table(summary: dict[str, Any]) -> str:
     """The aggregate as a markdown table."""
     c = summary["config"]
+    tasks = summary.get("tasks_done", c["n_new"])
+    partial = f" (partial: {tasks} of {c['n_new']} tasks complete)" if tasks < c["n_new"] else ""
     lines = [
-        f"{c['algo'].upper()}, {c['n_new']} new tasks x {c['seeds']} seeds, {c['total_steps']} steps per run; "
+        f"{c['algo'].upper()}, {tasks} new tasks x {c['seeds']} seeds, {c['total_steps']} steps per run{partial}; "
         "IQM [95% stratified-bootstrap CI]",
         "",
-        "| method | final success | final return | steps to first success | solved (>= 0.8) | P(latent > method) |",
-        "|---|---|---|---|---|---|",
+        "| method | final success | final return | steps to first success | solved (>= 0.8) "
+        "| P(latent > method) | latent IQM / method IQM |",
+        "|---|---|---|---|---|---|---|",
     ]
     for m, e in summary["methods"].items():
         fs, fr, st = e["final_success"], e["final_return"], e["steps_to_first_success"]
@@ -230,7 +299,8 @@ def markdown_table(summary: dict[str, Any]) -> str:
             f"| {m} | {fs['iqm']:.3f} [{fs['ci95'][0]:.3f}, {fs['ci95'][1]:.3f}] "
             f"| {fr['iqm']:.2f} [{fr['ci95'][0]:.2f}, {fr['ci95'][1]:.2f}] "
             f"| {st['iqm']:.0f} [{st['ci95'][0]:.0f}, {st['ci95'][1]:.0f}] "
-            f"| {e['solved_fraction']:.0%} | {'' if poi is None else f'{poi:.2f}'} |"
+            f"| {e['solved_fraction']:.0%} | {'' if poi is None else f'{poi:.2f}'} "
+            f"| {_ratio_text(m, summary)} |"
         )
     return "\n".join(lines)
 
