@@ -94,3 +94,15 @@ def test_ratios_of_iqm() -> None:
     methods = {m: {"final_success": {"iqm": v}} for m, v in (("latent", 0.5), ("oracle", 0.25), ("none", 0.0))}
     assert _ratios(methods) == {"oracle": 2.0, "none": None}
     assert _ratio_text("none", {"latent_iqm_ratio_over": _ratios(methods), "methods": methods}) == "inf (method 0)"
+
+
+def test_the_solve_example_config_is_the_paper_preset_with_latent_only() -> None:
+    import yaml
+
+    path = Path(__file__).parents[1] / "examples" / "solve_500k.yaml"
+    config = config_with("paper", yaml.safe_load(path.read_text()))
+    assert config.methods == ["latent"] and config.total_steps == 500_000
+    assert (config.prior_steps, config.encoder_epochs) == (
+        PRESETS["paper"].prior_steps,
+        PRESETS["paper"].encoder_epochs,
+    )
