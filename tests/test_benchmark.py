@@ -12,7 +12,9 @@ from sb3_latent_bonus.experiments.benchmark import (
     BenchmarkConfig,
     _ratio_text,
     _ratios,
+    aggregate,
     config_with,
+    markdown_table,
     report_benchmark,
     run_benchmark,
 )
@@ -106,3 +108,32 @@ def test_the_solve_example_config_is_the_paper_preset_with_latent_only() -> None
         PRESETS["paper"].prior_steps,
         PRESETS["paper"].encoder_epochs,
     )
+
+
+def _fake(method: str, seed: int, success: float, first: int | None) -> dict[str, object]:
+    return {
+        "run_id": f"{method}-{seed}",
+        "spec": {"method": method, "seed": seed, "task_id": 7},
+        "final_success": success,
+        "final_return": 10 * success,
+        "steps_to_first_success": first,
+        "seconds": 1.0,
+    }
+
+
+def test_aggregate_on_a_hand_computed_table() -> None:
+    config = BenchmarkConfig(methods=["latent", "none"], n_new=1, seeds=4, total_steps=100)
+    results = [_fake("latent", s, v, f) for s, (v, f) in enumerate([(0.0, None), (0.2, 50), (0.9, 10), (0.4, 20)])] + [
+        _fake("none", s, v, f) for s, (v, f) in enumerate([(0.0, None), (0.0, None), (0.1, 90), (0.0, 80)])
+    ]
+    summary = aggregate(results, config)
+    latent, none = summary["methods"]["latent"], summary["methods"]["none"]
+    assert latent["final_success"]["iqm"] == pytest.approx(0.3)  # middle two of 0, .2, .4, .9
+    assert latent["final_success_mean"]["mean"] == pytest.approx(0.375)
+    assert latent["steps_to_first_success"]["iqm"] == pytest.approx(35.0)  # never counts as 100
+    assert (latent["solved_fraction"], latent["ever_succeeded_fraction"]) == (0.25, 0.75)
+    assert (none["final_success"]["iqm"], none["ever_succeeded_fraction"]) == (0.0, 0.5)
+    # pairs: 0 vs (0,0,.1,0): 1.5; .2: 4; .9: 4; .4: 4 -> 13.5 / 16
+    assert summary["probability_of_improvement_latent_over"]["none"] == pytest.approx(13.5 / 16)
+    assert summary["latent_iqm_ratio_over"] == {"none": None}
+    assert "| none | 0.000 [" in markdown_table(summary) and "inf (method 0)" in markdown_table(summary)

@@ -230,14 +230,20 @@ def _scores(results: list[dict[str, Any]], method: str, key: str, config: Benchm
 
 
 def aggregate(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[str, Any]:
-    """IQM with stratified-bootstrap 95% CIs per method, and P(ours > baseline)."""
+    """IQM (and the mean of final success) with stratified-bootstrap 95% CIs per method, the
+    fractions of runs that solved their task and that ever succeeded, and P(ours > baseline)."""
     methods: dict[str, Any] = {}
     for m in config.methods:
         entry: dict[str, Any] = {}
         for key in ("final_success", "final_return", "steps_to_first_success"):
             point, low, high = stratified_bootstrap_ci(_scores(results, m, key, config), n_resamples=2000)
             entry[key] = {"iqm": point, "ci95": [low, high]}
-        entry["solved_fraction"] = float((_scores(results, m, "final_success", config) >= 0.8).mean())
+        success = _scores(results, m, "final_success", config)
+        point, low, high = stratified_bootstrap_ci(success, statistic=np.mean, n_resamples=2000)
+        entry["final_success_mean"] = {"mean": point, "ci95": [low, high]}
+        entry["solved_fraction"] = float((success >= 0.8).mean())
+        ever = [r["steps_to_first_success"] is not None for r in results if r["spec"]["method"] == m]
+        entry["ever_succeeded_fraction"] = float(np.mean(ever))
         methods[m] = entry
     poi = {}
     if "latent" in config.methods:
@@ -288,20 +294,25 @@ def markdown_table(summary: dict[str, Any]) -> str:
         f"{c['algo'].upper()}, {tasks} new tasks x {c['seeds']} seeds, {c['total_steps']} steps per run{partial}; "
         "IQM [95% stratified-bootstrap CI]",
         "",
-        "| method | final success | final return | steps to first success | solved (>= 0.8) "
-        "| P(latent > method) | latent IQM / method IQM |",
-        "|---|---|---|---|---|---|---|",
+        "| method | final success | mean final success | final return | steps to first success "
+        "| ever succeeded | solved (>= 0.8) | P(latent > method) | latent IQM / method IQM |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for m, e in summary["methods"].items():
         fs, fr, st = e["final_success"], e["final_return"], e["steps_to_first_success"]
-        poi = summary["probability_of_improvement_latent_over"].get(m)
-        lines.append(
-            f"| {m} | {fs['iqm']:.3f} [{fs['ci95'][0]:.3f}, {fs['ci95'][1]:.3f}] "
-            f"| {fr['iqm']:.2f} [{fr['ci95'][0]:.2f}, {fr['ci95'][1]:.2f}] "
-            f"| {st['iqm']:.0f} [{st['ci95'][0]:.0f}, {st['ci95'][1]:.0f}] "
-            f"| {e['solved_fraction']:.0%} | {'' if poi is None else f'{poi:.2f}'} "
-            f"| {_ratio_text(m, summary)} |"
-        )
+        mean, poi = e["final_success_mean"], summary["probability_of_improvement_latent_over"].get(m)
+        cells = [
+            m,
+            f"{fs['iqm']:.3f} [{fs['ci95'][0]:.3f}, {fs['ci95'][1]:.3f}]",
+            f"{mean['mean']:.3f} [{mean['ci95'][0]:.3f}, {mean['ci95'][1]:.3f}]",
+            f"{fr['iqm']:.2f} [{fr['ci95'][0]:.2f}, {fr['ci95'][1]:.2f}]",
+            f"{st['iqm']:.0f} [{st['ci95'][0]:.0f}, {st['ci95'][1]:.0f}]",
+            f"{e['ever_succeeded_fraction']:.0%}",
+            f"{e['solved_fraction']:.0%}",
+            "" if poi is None else f"{poi:.2f}",
+            _ratio_text(m, summary),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
