@@ -136,4 +136,6 @@ def test_aggregate_on_a_hand_computed_table() -> None:
     # pairs: 0 vs (0,0,.1,0): 1.5; .2: 4; .9: 4; .4: 4 -> 13.5 / 16
     assert summary["probability_of_improvement_latent_over"]["none"] == pytest.approx(13.5 / 16)
     assert summary["latent_iqm_ratio_over"] == {"none": None}
+    assert summary["per_task_mean_final_success"] == {"7": {"latent": pytest.approx(0.375), "none": 0.025}}
+    assert "| 7 | 0.375 | 0.025 |" in markdown_table(summary)
     assert "| none | 0.000 [" in markdown_table(summary) and "inf (method 0)" in markdown_table(summary)

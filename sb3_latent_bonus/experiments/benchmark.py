@@ -256,10 +256,25 @@ def aggregate(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[st
         "methods": methods,
         "probability_of_improvement_latent_over": poi,
         "latent_iqm_ratio_over": _ratios(methods),
+        "per_task_mean_final_success": _per_task(results, config),
         "runs": [
             {k: r[k] for k in ("run_id", "final_success", "final_return", "steps_to_first_success", "seconds")}
             for r in results
         ],
+    }
+
+
+def _per_task(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[str, dict[str, float]]:
+    """Mean final success over seeds, per new task and method."""
+    tasks = sorted({r["spec"]["task_id"] for r in results})
+    return {
+        str(t): {
+            m: float(
+                np.mean([r["final_success"] for r in results if r["spec"]["task_id"] == t and r["spec"]["method"] == m])
+            )
+            for m in config.methods
+        }
+        for t in tasks
     }
 
 
@@ -313,6 +328,13 @@ def markdown_table(summary: dict[str, Any]) -> str:
             _ratio_text(m, summary),
         ]
         lines.append("| " + " | ".join(cells) + " |")
+    per_task = summary.get("per_task_mean_final_success", {})
+    if per_task:
+        methods = list(summary["methods"])
+        lines += ["", "Mean final success over seeds, per new task:", ""]
+        lines += ["| task | " + " | ".join(methods) + " |", "|---" * (len(methods) + 1) + "|"]
+        for task, row in per_task.items():
+            lines.append(f"| {task} | " + " | ".join(f"{row[m]:.3f}" for m in methods) + " |")
     return "\n".join(lines)
 
 
