@@ -98,12 +98,12 @@ def test_ratios_of_iqm() -> None:
     assert _ratio_text("none", {"latent_iqm_ratio_over": _ratios(methods), "methods": methods}) == "inf (method 0)"
 
 
-def test_the_solve_example_config_is_the_paper_preset_with_latent_only() -> None:
+def test_the_solve_example_config_is_the_paper_preset_on_latent_and_oracle() -> None:
     import yaml
 
     path = Path(__file__).parents[1] / "examples" / "solve_500k.yaml"
     config = config_with("paper", yaml.safe_load(path.read_text()))
-    assert config.methods == ["latent"] and config.total_steps == 500_000
+    assert config.methods == ["latent", "oracle"] and config.total_steps == 500_000
     assert (config.prior_steps, config.encoder_epochs) == (
         PRESETS["paper"].prior_steps,
         PRESETS["paper"].encoder_epochs,
