@@ -343,6 +343,7 @@ def plot_curves(results: list[dict[str, Any]], config: BenchmarkConfig, path: st
     from sb3_latent_bonus.plotting import pyplot, save_figure
 
     plt = pyplot()
+    from matplotlib.ticker import FuncFormatter
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), dpi=120)
     rng = np.random.default_rng(0)
@@ -364,6 +365,7 @@ def plot_curves(results: list[dict[str, Any]], config: BenchmarkConfig, path: st
     axes[1].set_ylabel("task return per episode")
     for ax in axes:
         ax.set_xlabel("env steps")
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
         ax.legend(fontsize=8)
     fig.suptitle(f"{config.algo.upper()}: {config.n_new} new tasks x {config.seeds} seeds (mean, 95% bootstrap band)")
     return save_figure(fig, path)
