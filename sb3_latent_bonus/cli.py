@@ -336,7 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     collect.add_argument("--jobs", type=_positive_int, default=None, help="parallel processes (default: CPU count)")
     collect.add_argument("--fixed-layout", action="store_true", help="keep each task's distractor layout fixed")
-    collect.add_argument("--seed", type=int, default=0)
+    collect.add_argument("--seed", type=int, default=0, help="base seed (default: 0)")
     collect.set_defaults(func=cmd_collect)
 
     train = sub.add_parser(
@@ -349,10 +349,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--inputs", default="no-goal", help="observation entries the encoder reads: all, no-goal (default) or 0:16,18"
     )
     train.add_argument("--hidden", default="64,64", help="shared hidden layer sizes (default: 64,64)")
-    train.add_argument("--epochs", type=_positive_int, default=60)
-    train.add_argument("--steps-per-epoch", type=_positive_int, default=200)
-    train.add_argument("--patience", type=_positive_int, default=10, help="early-stopping patience in epochs")
-    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--epochs", type=_positive_int, default=60, help="maximum epochs (default: 60)")
+    train.add_argument(
+        "--steps-per-epoch", type=_positive_int, default=200, help="gradient steps per epoch (default: 200)"
+    )
+    train.add_argument(
+        "--patience", type=_positive_int, default=10, help="early-stopping patience in epochs (default: 10)"
+    )
+    train.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
     train.set_defaults(func=cmd_train_encoder)
 
     insp = sub.add_parser(
@@ -367,7 +371,7 @@ def build_parser() -> argparse.ArgumentParser:
     insp.add_argument("--factors", default=None, help="NAME=START:STOP,... (default: the pusher's factors)")
     insp.add_argument("--png", default=None, help="figure path (default: beside the encoder)")
     insp.add_argument("--json", action="store_true", help="print a JSON object with one entry per factor")
-    insp.add_argument("--seed", type=int, default=0)
+    insp.add_argument("--seed", type=int, default=0, help="seed of the rollouts (default: 0)")
     insp.set_defaults(func=cmd_inspect_encoder)
 
     from sb3_latent_bonus.experiments.run import ALGOS, METHODS
@@ -386,18 +390,24 @@ def build_parser() -> argparse.ArgumentParser:
     )
     tr.add_argument("--success-threshold", type=float, default=None, help="switch the bonus off at this success rate")
     tr.add_argument("--out", default="runs/train", help="parent folder of the run folder (default: runs/train)")
-    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--seed", type=int, default=0, help="run seed (default: 0)")
     tr.set_defaults(func=cmd_train)
 
     bench = sub.add_parser("benchmark", help="the paper's comparison, resumable", description=cmd_benchmark.__doc__)
-    bench.add_argument("--preset", choices=["quick", "paper", "paper-ppo"], default="quick")
+    bench.add_argument(
+        "--preset",
+        choices=["quick", "paper", "paper-ppo"],
+        default="quick",
+        help="quick: minutes (default); paper: TRPO, 10 tasks x 5 seeds x 5 methods, about 2 h on 2 cores; "
+        "paper-ppo: the same grid with PPO",
+    )
     bench.add_argument("--config", default=None, help="YAML or JSON file of settings (override the preset)")
     bench.add_argument("--out", default=None, help="output folder (default: runs/benchmark-PRESET)")
-    bench.add_argument("--seeds", type=_positive_int, default=None)
+    bench.add_argument("--seeds", type=_positive_int, default=None, help="seeds per new task")
     bench.add_argument("--tasks", type=_positive_int, default=None, help="number of new tasks")
     bench.add_argument("--steps", type=_positive_int, default=None, help="training steps per run")
     bench.add_argument("--methods", default=None, help="comma-separated, from " + ",".join(METHODS))
-    bench.add_argument("--algo", choices=ALGOS, default=None)
+    bench.add_argument("--algo", choices=ALGOS, default=None, help="override the preset's algorithm")
     bench.add_argument("--jobs", type=_positive_int, default=None, help="parallel runs (default: CPU count)")
     bench.add_argument(
         "--report-only",
@@ -412,14 +422,14 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--steps", type=_positive_int, default=100_000, help="training steps per policy (default: 100000)")
     ex.add_argument("--episodes", type=_positive_int, default=100, help="trajectories per policy (default: 100)")
     ex.add_argument("--out", default="runs/explore", help="output folder (default: runs/explore)")
-    ex.add_argument("--seed", type=int, default=0)
+    ex.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
     ex.set_defaults(func=cmd_explore)
 
     demo = sub.add_parser(
         "demo", help="the end-to-end demo (quick preset, a few minutes)", description=cmd_demo.__doc__
     )
     demo.add_argument("--out", default="runs/demo", help="output folder (default: runs/demo)")
-    demo.add_argument("--jobs", type=_positive_int, default=None)
+    demo.add_argument("--jobs", type=_positive_int, default=None, help="parallel runs (default: CPU count)")
     demo.set_defaults(func=cmd_demo)
     return parser
 

@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import argparse
 import json
 import subprocess
 import sys
@@ -8,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sb3_latent_bonus.cli import main
+from sb3_latent_bonus.cli import build_parser, main
 
 
 def test_env_demo_writes_frames_and_statistics(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -63,8 +64,19 @@ def test_bad_flags_exit_2() -> None:
     assert out.returncode == 2 and "expected an integer >= 1" in out.stderr
     out = subprocess.run([sys.executable, "-m", "sb3_latent_bonus", "--help"], capture_output=True, text=True)
     assert out.returncode == 0
-    for command in ("env-demo", "collect", "train-encoder", "inspect-encoder", "train"):
+    for command in ("env-demo", "collect", "train-encoder", "inspect-encoder", "train", "benchmark", "explore", "demo"):
         assert command in out.stdout
+
+
+def test_every_flag_of_every_subcommand_has_help() -> None:
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    missing = [
+        f"{name} {action.option_strings or action.dest}"
+        for name, parser in sub.choices.items()
+        for action in parser._actions
+        if not isinstance(action, argparse._HelpAction) and not action.help
+    ]
+    assert missing == []
 
 
 def test_inspect_with_named_factors_and_new_task_logs_without_reward(
