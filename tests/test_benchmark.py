@@ -87,7 +87,7 @@ def test_report_aggregates_complete_tasks_only_and_refuses_other_settings(
     with pytest.raises(ValueError, match=r"other settings .* use another --out"):
         run_benchmark(grown, tmp_path, n_jobs=1, progress=lambda _: None)
     assert main(["benchmark", "--out", str(tmp_path), "--report-only"]) == 0
-    assert "1 new tasks x 1 seeds" in capsys.readouterr().out
+    assert "TRPO, 1 new task x 1 seed, 256 steps per run;" in capsys.readouterr().out
     assert main(["benchmark", "--out", str(tmp_path / "nothing"), "--report-only"]) == 2
     assert "is " in capsys.readouterr().err
 

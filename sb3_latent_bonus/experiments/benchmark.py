@@ -300,13 +300,18 @@ def _ratio_text(method: str, summary: dict[str, Any]) -> str:
     return "both 0" if summary["methods"]["latent"]["final_success"]["iqm"] == 0 else "inf (method 0)"
 
 
+def _grid_text(tasks: int, seeds: int) -> str:
+    """``"10 new tasks x 5 seeds"``, singular where a count is 1."""
+    return f"{tasks} new task{'s' * (tasks != 1)} x {seeds} seed{'s' * (seeds != 1)}"
+
+
 def markdown_table(summary: dict[str, Any]) -> str:
     """The aggregate as a markdown table."""
     c = summary["config"]
     tasks = summary.get("tasks_done", c["n_new"])
     partial = f" (partial: {tasks} of {c['n_new']} tasks complete)" if tasks < c["n_new"] else ""
     lines = [
-        f"{c['algo'].upper()}, {tasks} new tasks x {c['seeds']} seeds, {c['total_steps']} steps per run{partial}; "
+        f"{c['algo'].upper()}, {_grid_text(tasks, c['seeds'])}, {c['total_steps']:,} steps per run{partial}; "
         "IQM [95% stratified-bootstrap CI]",
         "",
         "| method | final success | mean final success | final return | steps to first success "
@@ -367,7 +372,7 @@ def plot_curves(results: list[dict[str, Any]], config: BenchmarkConfig, path: st
         ax.set_xlabel("env steps")
         ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
         ax.legend(fontsize=8)
-    fig.suptitle(f"{config.algo.upper()}: {config.n_new} new tasks x {config.seeds} seeds (mean, 95% bootstrap band)")
+    fig.suptitle(f"{config.algo.upper()}: {_grid_text(config.n_new, config.seeds)} (mean, 95% bootstrap band)")
     return save_figure(fig, path)
 
 
