@@ -375,6 +375,7 @@ def build_parser() -> argparse.ArgumentParser:
     insp.add_argument("--seed", type=int, default=0, help="seed of the rollouts (default: 0)")
     insp.set_defaults(func=cmd_inspect_encoder)
 
+    from sb3_latent_bonus.experiments.benchmark import PRESETS
     from sb3_latent_bonus.experiments.run import ALGOS, METHODS
 
     tr = sub.add_parser("train", help="train one method on a new task", description=cmd_train.__doc__)
@@ -397,7 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("benchmark", help="the paper's comparison, resumable", description=cmd_benchmark.__doc__)
     bench.add_argument(
         "--preset",
-        choices=["quick", "paper", "paper-ppo"],
+        choices=list(PRESETS),
         default="quick",
         help="quick: minutes (default); paper: TRPO, 10 tasks x 5 seeds x 5 methods, about 2 h on 2 cores; "
         "paper-ppo: the same grid with PPO",

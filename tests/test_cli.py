@@ -68,6 +68,18 @@ def test_bad_flags_exit_2() -> None:
         assert command in out.stdout
 
 
+def test_closed_stdout_pipe_exits_quietly() -> None:
+    # A command whose reader went away (``sb3-latent-bonus ... | head``): exit 141, no traceback.
+    code = (
+        "import sys; from sb3_latent_bonus import cli\n"
+        "def cmd(args): raise BrokenPipeError(32, 'Broken pipe')\n"
+        "cli.cmd_env_demo = cmd\n"
+        "sys.exit(cli.main(['env-demo']))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert (out.returncode, out.stderr) == (141, "")
+
+
 def test_every_flag_of_every_subcommand_has_help() -> None:
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     missing = [

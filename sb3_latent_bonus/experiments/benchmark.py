@@ -345,11 +345,11 @@ def markdown_table(summary: dict[str, Any]) -> str:
 
 def plot_curves(results: list[dict[str, Any]], config: BenchmarkConfig, path: str | Path) -> Path:
     """Success-rate and return curves per method: mean over runs with a bootstrap 95% band."""
+    from matplotlib.ticker import FuncFormatter
+
     from sb3_latent_bonus.plotting import pyplot, save_figure
 
     plt = pyplot()
-    from matplotlib.ticker import FuncFormatter
-
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), dpi=120)
     rng = np.random.default_rng(0)
     for m in config.methods:
