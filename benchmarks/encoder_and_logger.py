@@ -18,9 +18,9 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_latent_bonus as slb
-from sb3_latent_bonus.collect import collect_prior_tasks
 from sb3_latent_bonus.data import PriorTaskDataset, RolloutLogger
-from sb3_latent_bonus.encoder import train_encoder
+from sb3_latent_bonus.encoder import input_indices_from_spec, train_encoder
+from sb3_latent_bonus.envs.collect import collect_prior_tasks
 
 
 def ppo_run(steps: int, log_dir: Path | None) -> float:
@@ -56,7 +56,9 @@ def time_encoder(data: str | None, tmp: Path) -> None:
     print(dataset)
     torch.set_num_threads(2)
     t0 = time.perf_counter()
-    _, history = train_encoder(dataset, input_indices=list(range(dataset.obs_shape[0] - 2)))
+    _, history = train_encoder(
+        dataset, input_indices=input_indices_from_spec("no-goal", dataset.obs_shape[0], dataset.factors)
+    )
     print(
         f"encoder training: {time.perf_counter() - t0:.1f} s wall (2 torch threads), "
         f"{len(history.train_loss)} epochs, best {history.best_epoch + 1}, val loss {min(history.val_loss):.5f}"

@@ -18,11 +18,9 @@ from sb3_contrib import TRPO
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_latent_bonus as slb
-from sb3_latent_bonus.collect import collect_prior_tasks
-from sb3_latent_bonus.data import PriorTaskDataset
-from sb3_latent_bonus.encoder import train_encoder
-from sb3_latent_bonus.envs import ObjectPusherEnv
-from sb3_latent_bonus.inspect_encoder import inspect_feature_map, pusher_new_task_states
+from sb3_latent_bonus.envs.collect import collect_prior_tasks
+from sb3_latent_bonus.envs.scripted import pusher_new_task_states
+from sb3_latent_bonus.inspect_encoder import inspect_feature_map
 
 
 def main() -> None:
@@ -35,17 +33,26 @@ def main() -> None:
 
     # 1. prior tasks
     collect_prior_tasks(out / "prior", split.prior, steps_per_task=20_000, method="scripted")
-    dataset = PriorTaskDataset(out / "prior")
+    dataset = slb.PriorTaskDataset(out / "prior")
     print(dataset)
 
     # 2. the encoder (the goal is left out of its input), and what z encodes. At this small
     #    scale (20k states per task, 15 epochs) o_0 carries about 60% of z's sensitivity; the
     #    CLI defaults (100k states, 60 epochs) reach about 88% (docs: "The multi-headed reward encoder").
-    net, _ = train_encoder(dataset, input_indices=range(16), epochs=15, progress=True)
+    factors = dataset.factors  # the logs name their state factors
+    assert factors is not None
+    no_goal = [i for i in range(dataset.obs_shape[0]) if i not in factors["goal"]]
+    net, _ = slb.train_encoder(dataset, input_indices=no_goal, epochs=15, progress=True)
     net.save(out / "encoder.pt")
     states = np.concatenate([log.obs[::10] for log in dataset.tasks])
     report = inspect_feature_map(
-        net.feature_map(), states, ObjectPusherEnv.observation_factors(), pusher_new_task_states(split.new)
+        net.feature_map(),
+        states,
+        factors,
+        pusher_new_task_states(split.new),
+        static=["goal"],
+        interest="o_0",
+        agent="pusher",
     )
     print(report.table())
 

@@ -5,61 +5,61 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+from stable_baselines3.common.env_util import unwrap_wrapper
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
-from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, unwrap_vec_wrapper
 
-from sb3_latent_bonus.bonus import BonusModel
+from sb3_latent_bonus.bonus import BonusModel, BonusStats
 from sb3_latent_bonus.wrappers import LatentEntropyBonusWrapper, VecLatentEntropyBonus
 
-
-def vec_bonus_wrappers(venv: VecEnv) -> list[VecLatentEntropyBonus]:
-    """The :class:`VecLatentEntropyBonus` wrappers in ``venv``'s stack, outermost first."""
-    found = []
-    inner: Any = venv
-    while isinstance(inner, VecEnvWrapper):
-        if isinstance(inner, VecLatentEntropyBonus):
-            found.append(inner)
-        inner = inner.venv
-    return found
+BonusWrapper = LatentEntropyBonusWrapper | VecLatentEntropyBonus
 
 
-def find_bonus_models(venv: VecEnv) -> list[BonusModel]:
-    """The distinct bonus models of the bonus wrappers in ``venv``'s stack.
-
-    Looks for :class:`VecLatentEntropyBonus` among the VecEnv wrappers, then for
-    :class:`LatentEntropyBonusWrapper` inside the envs of a ``DummyVecEnv``.
+def find_bonus_wrappers(venv: VecEnv) -> list[BonusWrapper]:
+    """The bonus wrappers of ``venv``: its :class:`VecLatentEntropyBonus`, then the
+    :class:`LatentEntropyBonusWrapper` inside each env of a ``DummyVecEnv``.
 
     :raises ValueError: if there is none, or the gym wrapper lives in worker processes.
     """
-    models: dict[int, BonusModel] = {id(w.bonus_model): w.bonus_model for w in vec_bonus_wrappers(venv)}
-    inner: Any = venv
-    while isinstance(inner, VecEnvWrapper):
-        inner = inner.venv
+    found: list[BonusWrapper] = []
+    vec = unwrap_vec_wrapper(venv, VecLatentEntropyBonus)
+    if isinstance(vec, VecLatentEntropyBonus):
+        found.append(vec)
+    inner = venv.unwrapped
     if isinstance(inner, DummyVecEnv):
         for env in inner.envs:
-            e: Any = env
-            while isinstance(e, gym.Wrapper):
-                if isinstance(e, LatentEntropyBonusWrapper):
-                    models.setdefault(id(e.bonus_model), e.bonus_model)
-                e = e.env
-    elif not models and any(venv.env_is_wrapped(LatentEntropyBonusWrapper)):
+            wrapper = unwrap_wrapper(env, LatentEntropyBonusWrapper)
+            if isinstance(wrapper, LatentEntropyBonusWrapper):
+                found.append(wrapper)
+    elif not found and any(venv.env_is_wrapped(LatentEntropyBonusWrapper)):
         raise ValueError(
             f"LatentEntropyBonusWrapper runs inside the worker processes of {type(inner).__name__}: each worker "
             "holds a copy of the bonus model that no callback can refit. Build the VecEnv without it and wrap "
             "it instead: VecLatentEntropyBonus(venv, encoder=..., beta=...)"
         )
-    if not models:
+    if not found:
         raise ValueError(
             "no bonus wrapper in the training env: wrap the env with LatentEntropyBonusWrapper or the VecEnv "
             "with VecLatentEntropyBonus (below any VecNormalize) before passing it to the algorithm"
         )
-    return list(models.values())
+    return found
+
+
+def _by_model(wrappers: list[BonusWrapper]) -> list[tuple[BonusModel, list[BonusWrapper]]]:
+    groups: dict[int, tuple[BonusModel, list[BonusWrapper]]] = {}
+    for w in wrappers:
+        groups.setdefault(id(w.bonus_model), (w.bonus_model, []))[1].append(w)
+    return list(groups.values())
+
+
+def find_bonus_models(venv: VecEnv) -> list[BonusModel]:
+    """The distinct bonus models of the bonus wrappers of ``venv`` (see
+    :func:`find_bonus_wrappers`)."""
+    return [model for model, _ in _by_model(find_bonus_wrappers(venv))]
 
 
 class VAERetrainCallback(BaseCallback):
@@ -84,20 +84,28 @@ class VAERetrainCallback(BaseCallback):
 
     def __init__(self, verbose: int = 0) -> None:
         super().__init__(verbose)
-        self.bonus_models: list[BonusModel] = []
+        self.groups: list[tuple[BonusModel, list[BonusWrapper]]] = []
         self.deferred: list[VecLatentEntropyBonus] = []
 
+    @property
+    def bonus_models(self) -> list[BonusModel]:
+        """The bonus models this callback refits."""
+        return [model for model, _ in self.groups]
+
     def _init_callback(self) -> None:
-        assert self.training_env is not None
-        self.bonus_models = find_bonus_models(self.training_env)
-        wrappers = vec_bonus_wrappers(self.training_env)
+        if self.training_env is None:
+            raise ValueError("VAERetrainCallback needs a model with a training env")
+        wrappers = find_bonus_wrappers(self.training_env)
+        self.groups = _by_model(wrappers)
         buffer = getattr(self.model, "rollout_buffer", None)
         can_relabel = isinstance(self.model, OnPolicyAlgorithm) and hasattr(buffer, "compute_returns_and_advantage")
-        for w in wrappers:
+        for wrapper in wrappers:
+            if not isinstance(wrapper, VecLatentEntropyBonus):
+                continue
             if can_relabel:
-                if w.defer_scoring():
-                    self.deferred.append(w)
-            elif w.scoring == "rollout":
+                if wrapper.defer_scoring():
+                    self.deferred.append(wrapper)
+            elif wrapper.scoring == "rollout":
                 raise ValueError(
                     f"VecLatentEntropyBonus(scoring='rollout') needs an on-policy algorithm with a rollout buffer, "
                     f"got {type(self.model).__name__}; use scoring='step' or 'auto'"
@@ -124,17 +132,20 @@ class VAERetrainCallback(BaseCallback):
                 f"VecLatentEntropyBonus recorded {steps} steps x {n_envs} envs but the rollout buffer holds "
                 f"{buffer.buffer_size} x {buffer.n_envs}; was the env stepped outside collect_rollouts?"
             )
-        weighted, _ = wrapper.bonus_model.bonus(obs.reshape(steps * n_envs, -1))
+        weighted = wrapper.bonus_model.bonus(obs.reshape(steps * n_envs, -1))
         buffer.rewards += weighted.reshape(steps, n_envs).astype(buffer.rewards.dtype)
         buffer.compute_returns_and_advantage(last_values=self.locals["values"], dones=self.locals["dones"])
 
     def _on_rollout_end(self) -> None:
         for w in self.deferred:
             self._relabel(w)
-        for k, model in enumerate(self.bonus_models):
-            prefix = "" if len(self.bonus_models) == 1 else f"{k}/"
+        for k, (model, wrappers) in enumerate(self.groups):
+            prefix = "" if len(self.groups) == 1 else f"{k}/"
             result = model.fit()
-            for key, value in model.rollout_stats().items():
+            values = model.pop_stats()
+            for wrapper in wrappers:
+                values.update(wrapper.episodes.pop_stats())
+            for key, value in values.items():
                 self.logger.record(key.replace("/", f"/{prefix}", 1), value)
             if result is not None:
                 self.logger.record(f"vae/{prefix}loss", result.loss)
@@ -154,12 +165,12 @@ class BonusCheckpointCallback(CheckpointCallback):
 
     def _on_step(self) -> bool:
         if self.n_calls % self.save_freq == 0:
-            assert self.training_env is not None
-            models = find_bonus_models(self.training_env)
-            for k, model in enumerate(models):
-                suffix = "" if len(models) == 1 else f"_{k}"
+            assert self.training_env is not None  # set by BaseCallback.init_callback
+            wrappers = [ws[0] for _, ws in _by_model(find_bonus_wrappers(self.training_env))]
+            for k, wrapper in enumerate(wrappers):
+                suffix = "" if len(wrappers) == 1 else f"_{k}"
                 path = os.path.join(self.save_path, f"{self.name_prefix}_bonus{suffix}_{self.num_timesteps}_steps.pt")
-                model.save(path)
+                wrapper.save_bonus(path)
                 if self.verbose >= 2:
                     print(f"Saving bonus state to {path}")
         return super()._on_step()
@@ -168,45 +179,50 @@ class BonusCheckpointCallback(CheckpointCallback):
 class ActionEntropyBonusCallback(BaseCallback):
     """Adds ``beta * (-log pi(a|s))`` to each step's reward before SB3 stores it.
 
-    The paper's action-entropy baseline for algorithms without an entropy term (TRPO), as in
-    the first author's code; for PPO and A2C prefer ``ent_coef``. It edits the reward array of
-    ``collect_rollouts`` in place in ``_on_step``, which SB3 calls before storing the step.
+    The paper's action-entropy baseline, the same reward bonus for every on-policy algorithm
+    (PPO, A2C, TRPO), as in the first author's code. (PPO's ``ent_coef`` is another thing: a
+    loss term, not a reward, and TRPO has none.) It edits the reward array of
+    ``collect_rollouts`` in place in ``_on_step``, which SB3 calls before storing the step, so
+    the bonus takes part in GAE like the state bonuses. Logs ``bonus/mean``, ``bonus/std``
+    and ``bonus/beta`` each rollout, like :class:`VAERetrainCallback`.
 
     :param beta: weight of the bonus, >= 0.
     """
 
     def __init__(self, beta: float = 0.01, verbose: int = 0) -> None:
         super().__init__(verbose)
-        if not beta >= 0:
-            raise ValueError(f"beta must be >= 0, got {beta}")
+        if not (isinstance(beta, (int, float)) and beta >= 0):
+            raise ValueError(f"beta must be a number >= 0, got {beta!r}")
         self.beta = float(beta)
-        self._sum = 0.0
-        self._n = 0
+        self.stats = BonusStats()
 
     def _on_step(self) -> bool:
         log_probs = self.locals.get("log_probs")
         rewards = self.locals.get("rewards")
         if log_probs is None or rewards is None:
-            raise ValueError("ActionEntropyBonusCallback needs an on-policy algorithm (PPO, A2C, TRPO)")
-        bonus = -self.beta * (log_probs.detach().cpu().numpy() if isinstance(log_probs, torch.Tensor) else log_probs)
-        rewards += np.asarray(bonus, dtype=rewards.dtype).reshape(rewards.shape)
-        self._sum += float(np.sum(bonus))
-        self._n += int(np.size(bonus))
+            raise ValueError(
+                "ActionEntropyBonusCallback needs an on-policy algorithm (PPO, A2C, TRPO), "
+                f"got {type(self.model).__name__}"
+            )
+        neg_log_pi = -(log_probs.detach().cpu().numpy() if isinstance(log_probs, torch.Tensor) else log_probs)
+        bonus = self.beta * np.asarray(neg_log_pi, dtype=np.float64).reshape(rewards.shape)
+        rewards += bonus.astype(rewards.dtype)
+        self.stats.add(bonus.ravel(), neg_log_pi.ravel())
         return True
 
     def _on_rollout_end(self) -> None:
-        if self._n:
-            self.logger.record("bonus/action_entropy_mean", self._sum / self._n)
-        self._sum, self._n = 0.0, 0
+        self.logger.record("bonus/beta", self.beta)
+        for key, value in self.stats.pop().items():
+            self.logger.record(key, value)
 
 
 def save_bonus_beside(model_path: str | Path, venv: VecEnv) -> list[Path]:
     """Save every bonus model of ``venv`` beside ``model_path`` (``model.zip`` -> ``model_bonus.pt``)."""
     base = Path(model_path)
     base = base.with_suffix("") if base.suffix == ".zip" else base
-    models = find_bonus_models(venv)
+    wrappers = [ws[0] for _, ws in _by_model(find_bonus_wrappers(venv))]
     paths = []
-    for k, m in enumerate(models):
-        suffix = "" if len(models) == 1 else f"_{k}"
-        paths.append(m.save(base.parent / f"{base.name}_bonus{suffix}.pt"))
+    for k, w in enumerate(wrappers):
+        suffix = "" if len(wrappers) == 1 else f"_{k}"
+        paths.append(w.save_bonus(base.parent / f"{base.name}_bonus{suffix}.pt"))
     return paths

@@ -9,9 +9,8 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-from sb3_latent_bonus.envs.scripted import ScriptedPusher
-from sb3_latent_bonus.envs.stats import policy_stats, save_filmstrip
 from sb3_latent_bonus.envs.tasks import task_split
 
 
@@ -31,34 +30,26 @@ def _positive_int(text: str) -> int:
 
 def cmd_env_demo(args: argparse.Namespace) -> int:
     """Render a random and a scripted episode and print random-policy statistics."""
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    from sb3_latent_bonus.envs.stats import env_demo
+
     t0 = time.perf_counter()
-    tasks = task_split(args.tasks, 0).prior
-    random_png = save_filmstrip(out / "random_policy.png", task_id=tasks[0], seed=args.seed)
-    scripted = ScriptedPusher(noise=0.1, seed=args.seed)
-    scripted_png = save_filmstrip(out / "scripted_policy.png", task_id=tasks[0], seed=args.seed, policy=scripted)
-    stats = policy_stats(tasks, episodes_per_task=args.episodes, seed=args.seed)
-    scripted_stats = policy_stats(
-        tasks, episodes_per_task=max(1, args.episodes // 10), seed=args.seed, policy=ScriptedPusher(seed=args.seed)
-    )
-    result = {"random_policy": stats.to_dict(), "scripted_policy": scripted_stats.to_dict()}
-    (out / "policy_stats.json").write_text(json.dumps(result, indent=2) + "\n")
-    print(f"ObjectPusher-v0, {len(tasks)} tasks, 100-step episodes ({time.perf_counter() - t0:.1f} s)")
+    result: dict[str, Any] = env_demo(args.out, args.tasks, args.episodes, args.seed)
+    print(f"ObjectPusher-v0, {args.tasks} tasks, 100-step episodes ({time.perf_counter() - t0:.1f} s)")
     print(f"{'policy':10s} {'episodes':>8s} {'o_0 moved':>10s} {'success':>8s} {'rewarded steps':>15s} {'return':>7s}")
-    for name, s in (("random", stats), ("scripted", scripted_stats)):
+    for name in ("random", "scripted"):
+        s = result[name]
         print(
             f"{name:10s} {s.episodes:8d} {s.moved_fraction:10.1%} {s.success_fraction:8.2%} "
             f"{s.rewarded_step_fraction:15.2%} {s.mean_return:7.3f}"
         )
-    print(f"frames: {random_png} and {scripted_png}")
-    print(f"table:  {out / 'policy_stats.json'}")
+    print(f"frames: {result['frames'][0]} and {result['frames'][1]}")
+    print(f"table:  {result['table']}")
     return 0
 
 
-def _parse_factors(text: str) -> dict[str, slice]:
+def _parse_factors(text: str) -> dict[str, slice | list[int]]:
     """``"o_0=0:2,pusher=14:16"`` -> {"o_0": slice(0, 2), "pusher": slice(14, 16)}."""
-    out = {}
+    out: dict[str, slice | list[int]] = {}
     for part in text.split(","):
         try:
             name, rng = part.split("=")
@@ -71,7 +62,7 @@ def _parse_factors(text: str) -> dict[str, slice]:
 
 def cmd_collect(args: argparse.Namespace) -> int:
     """Solve N prior tasks of the pusher family and log every visited state with its task reward."""
-    from sb3_latent_bonus.collect import collect_prior_tasks
+    from sb3_latent_bonus.envs.collect import collect_prior_tasks
 
     split = task_split(args.tasks, 0, offset=args.offset)
     t0 = time.perf_counter()
@@ -107,85 +98,43 @@ def cmd_collect(args: argparse.Namespace) -> int:
 
 def cmd_train_encoder(args: argparse.Namespace) -> int:
     """Train the multi-headed reward encoder on a prior-task dataset."""
-    from sb3_latent_bonus.data import PriorTaskDataset
-    from sb3_latent_bonus.encoder import plot_history, train_encoder
+    from sb3_latent_bonus.experiments.pipeline import train_encoder_files
 
-    dataset = PriorTaskDataset(args.data)
-    print(dataset)
-    inputs = None
-    if args.inputs != "all":
-        n = dataset.obs_shape[0]
-        if args.inputs == "no-goal":
-            inputs = list(range(n - 2))
-        else:
-            inputs = [i for part in args.inputs.split(",") for i in _index_range(part, n)]
     try:
         hidden = tuple(int(h) for h in args.hidden.split(","))
     except ValueError:
         raise CLIError(f"--hidden: expected sizes like 64,64, got {args.hidden!r}") from None
-    net, history = train_encoder(
-        dataset,
+    trained = train_encoder_files(
+        args.data,
+        args.out,
+        inputs=args.inputs,
         latent_dim=args.latent_dim,
         hidden=hidden,
-        input_indices=inputs,
         epochs=args.epochs,
         steps_per_epoch=args.steps_per_epoch,
         patience=args.patience,
         seed=args.seed,
-        progress=True,
     )
-    out = Path(args.out)
-    net.save(out)
-    png = plot_history(history, out.with_suffix(".loss.png"))
-    print(
-        f"trained in {history.seconds:.0f} s, best epoch {history.best_epoch + 1}, val loss {min(history.val_loss):.5f}"
-    )
-    print(f"encoder: {out}\nloss curves: {png}")
+    h = trained.history
+    print(trained.dataset)
+    print(f"trained in {h.seconds:.0f} s, best epoch {h.best_epoch + 1}, val loss {min(h.val_loss):.5f}")
+    print(f"encoder: {trained.path}\nloss curves: {trained.loss_figure}")
     return 0
-
-
-def _index_range(part: str, n: int) -> list[int]:
-    try:
-        if ":" in part:
-            a, b = part.split(":")
-            return list(range(int(a), int(b)))
-        return [int(part)]
-    except ValueError:
-        raise CLIError(f"--inputs: expected 'all', 'no-goal' or indices like 0:16,18, got {part!r}") from None
 
 
 def cmd_inspect_encoder(args: argparse.Namespace) -> int:
     """Measure which state factors move z: sensitivity shares and probe R^2 (two views)."""
-    import numpy as np
+    from sb3_latent_bonus.experiments.pipeline import inspect_encoder_files
 
-    from sb3_latent_bonus.data import PriorTaskDataset, load_task_log, task_log_folders
-    from sb3_latent_bonus.encoder import MultiHeadRewardNet, split_indices
-    from sb3_latent_bonus.envs import ObjectPusherEnv
-    from sb3_latent_bonus.inspect_encoder import (
-        inspect_feature_map,
-        plot_report,
-        pusher_new_task_states,
-        reward_quality,
+    report, png = inspect_encoder_files(
+        args.encoder,
+        args.data,
+        factors=_parse_factors(args.factors) if args.factors else None,
+        new_data=args.new_data,
+        n_new_tasks=args.new_tasks,
+        png=args.png,
+        seed=args.seed,
     )
-
-    net = MultiHeadRewardNet.load(args.encoder)
-    dataset = PriorTaskDataset(args.data)
-    fraction = float(net.extra.get("val_fraction", 0.1))
-    _, val = split_indices(dataset, fraction, int(net.extra.get("split_seed", 0)))
-    states = np.concatenate([log.obs[idx] for log, idx in zip(dataset.tasks, val)])
-    if args.factors:
-        factors = _parse_factors(args.factors)
-    else:
-        factors = ObjectPusherEnv.observation_factors((dataset.obs_shape[0] - 4) // 2)
-    if args.new_data:  # rollouts of new tasks: no reward checks
-        new_states = [load_task_log(folder).obs for folder in task_log_folders(args.new_data)]
-    elif args.factors:
-        new_states = []  # another env: no built-in rollouts of its new tasks
-    else:
-        new_states = pusher_new_task_states(task_split(0, args.new_tasks).new, seed=args.seed)
-    report = inspect_feature_map(net.feature_map(), states, factors, new_states, seed=args.seed)
-    report.reward = reward_quality(net, dataset, val)
-    png = plot_report(report, args.png or Path(args.encoder).with_suffix(".inspect.png"))
     if args.json:
         print(json.dumps(report.to_dict(), indent=1))
     else:
@@ -269,7 +218,13 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
     if getattr(args, "report_only", False):
         summary = report_benchmark(load_config(args.out), args.out)
     else:
-        summary = run_benchmark(_benchmark_config(args), args.out, n_jobs=args.jobs)  # type: ignore[arg-type]
+        summary = run_benchmark(
+            _benchmark_config(args),  # type: ignore[arg-type]
+            args.out,
+            n_jobs=args.jobs,
+            backend=args.backend,
+            address=args.address,
+        )
 
     print(markdown_table(summary))
     print(f"table:   {Path(args.out) / 'table.md'}\nfigure:  {Path(args.out) / 'success_curves.png'}")
@@ -279,8 +234,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """The whole method at small scale: prior tasks -> encoder -> ours vs oracle vs full state."""
-    args.preset = "quick"
-    args.config = None
+    args.preset, args.config, args.backend, args.address = "quick", None, "process", None
     t0 = time.perf_counter()
     code = cmd_benchmark(args)
     print(f"demo finished in {time.perf_counter() - t0:.0f} s")
@@ -347,7 +301,10 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--out", default="runs/encoder.pt", help="encoder file (default: runs/encoder.pt)")
     train.add_argument("--latent-dim", type=_positive_int, default=4, help="size p of z (default: 4)")
     train.add_argument(
-        "--inputs", default="no-goal", help="observation entries the encoder reads: all, no-goal (default) or 0:16,18"
+        "--inputs",
+        default="no-goal",
+        help="observation entries the encoder reads: all, no-FACTOR (default no-goal: all but the logs' goal "
+        "factor) or indices like 0:16,18",
     )
     train.add_argument("--hidden", default="64,64", help="shared hidden layer sizes (default: 64,64)")
     train.add_argument("--epochs", type=_positive_int, default=60, help="maximum epochs (default: 60)")
@@ -369,7 +326,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--new-data", default=None, help="rollout logs of held-out new tasks (default: scripted rollouts)"
     )
     insp.add_argument("--new-tasks", type=_positive_int, default=5, help="new tasks to roll out (default: 5)")
-    insp.add_argument("--factors", default=None, help="NAME=START:STOP,... (default: the pusher's factors)")
+    insp.add_argument(
+        "--factors", default=None, help="NAME=START:STOP,... (default: the factors the logs' manifests name)"
+    )
     insp.add_argument("--png", default=None, help="figure path (default: beside the encoder)")
     insp.add_argument("--json", action="store_true", help="print a JSON object with one entry per factor")
     insp.add_argument("--seed", type=int, default=0, help="seed of the rollouts (default: 0)")
@@ -411,6 +370,15 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--methods", default=None, help="comma-separated, from " + ",".join(METHODS))
     bench.add_argument("--algo", choices=ALGOS, default=None, help="override the preset's algorithm")
     bench.add_argument("--jobs", type=_positive_int, default=None, help="parallel runs (default: CPU count)")
+    bench.add_argument(
+        "--backend",
+        choices=["process", "ray"],
+        default="process",
+        help="process: local processes (default); ray: Ray tasks on a local instance or on --address",
+    )
+    bench.add_argument(
+        "--address", default=None, help="Ray cluster address, e.g. HEAD:6379 (with --backend ray; default: local Ray)"
+    )
     bench.add_argument(
         "--report-only",
         action="store_true",

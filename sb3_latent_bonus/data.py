@@ -10,10 +10,10 @@ On-disk format (version 1), one folder per task::
         reward     (n,)            float32  the task reward of that step (never a bonus)
         terminated (n,)            bool
         truncated  (n,)            bool
-        env        (n,)            int32    index of the env in its VecEnv
         episode    (n,)            int64    episode number, unique within the log
-        reset_obs  (m, *obs_shape) float32  first observation of each episode started in the chunk
-        reset_episode (m,)         int64    the episode each reset observation starts
+
+Logs written before version 0.2 also hold ``env``, ``reset_obs`` and ``reset_episode`` arrays,
+which nothing reads; they load as any other.
 
 Each chunk is written to a temporary file and renamed, then the manifest is rewritten the same
 way: a run killed midway leaves every chunk the manifest lists readable.
@@ -25,15 +25,15 @@ import io
 import json
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
+from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_wrapper
 
-from sb3_latent_bonus.serialization import FormatError, atomic_write_bytes
+from sb3_latent_bonus.serialization import FormatError, atomic_write_bytes, atomic_write_text
 
 LOG_FORMAT = "sb3-latent-bonus/prior-task-log"
 LOG_FORMAT_VERSION = 1
@@ -43,7 +43,7 @@ MANIFEST = "manifest.json"
 class RolloutWriter:
     """Streams steps of a VecEnv to a task log folder in chunks of bounded size.
 
-    :param path: the task's folder (created; must not hold another log unless ``append``).
+    :param path: the task's folder (created; must not hold another log).
     :param task_id: the task's id, stored in the manifest.
     :param obs_shape: shape of one observation.
     :param n_envs: number of envs whose steps are written.
@@ -75,10 +75,7 @@ class RolloutWriter:
         self._reward = np.zeros(chunk_size, dtype=np.float32)
         self._terminated = np.zeros(chunk_size, dtype=bool)
         self._truncated = np.zeros(chunk_size, dtype=bool)
-        self._env = np.zeros(chunk_size, dtype=np.int32)
         self._episode = np.zeros(chunk_size, dtype=np.int64)
-        self._reset_obs: list[np.ndarray] = []
-        self._reset_episode: list[int] = []
         self._n = 0
         self._chunks: list[dict[str, Any]] = []
         self._next_episode = 0
@@ -88,35 +85,23 @@ class RolloutWriter:
         self.total_episodes = 0
         self._write_manifest(complete=False)
 
-    def start_episodes(self, obs: np.ndarray, envs: Sequence[int] | None = None) -> None:
-        """Note the first observation of a new episode in each of ``envs`` (all by default)."""
-        envs = range(self.n_envs) if envs is None else envs
-        for i in envs:
+    def start_episodes(self, envs: Sequence[int] | None = None) -> None:
+        """Start a new episode (a new episode number) in each of ``envs`` (all by default)."""
+        for i in range(self.n_envs) if envs is None else envs:
             self._current[i] = self._next_episode
-            self._reset_obs.append(np.array(obs[i], dtype=np.float32))
-            self._reset_episode.append(self._next_episode)
             self._next_episode += 1
 
-    def add(
-        self,
-        produced_obs: np.ndarray,
-        rewards: np.ndarray,
-        terminated: np.ndarray,
-        truncated: np.ndarray,
-        next_obs: np.ndarray | None = None,
-    ) -> None:
-        """Write one step of every env.
+    def add(self, produced_obs: np.ndarray, rewards: np.ndarray, terminated: np.ndarray, truncated: np.ndarray) -> None:
+        """Write one step of every env; an env whose episode ended starts a new one.
 
         :param produced_obs: ``(n_envs, *obs_shape)``, the observations the step produced
             (terminal observations where an episode ended).
         :param rewards: the task rewards of the step.
         :param terminated: episode ended by the env.
         :param truncated: episode ended by a time limit.
-        :param next_obs: the observations the VecEnv returned (reset observations where an
-            episode ended); needed to log the next episodes' first observations.
         """
         if (self._current < 0).any():
-            raise RuntimeError("RolloutWriter.add before start_episodes: log the first observations first")
+            raise RuntimeError("RolloutWriter.add before start_episodes: start the first episodes first")
         n = self.n_envs
         if self._n + n > self.chunk_size:
             self.flush()
@@ -125,40 +110,34 @@ class RolloutWriter:
         self._reward[sl] = rewards
         self._terminated[sl] = terminated
         self._truncated[sl] = truncated
-        self._env[sl] = np.arange(n)
         self._episode[sl] = self._current
         self._n += n
         ended = np.flatnonzero(np.logical_or(terminated, truncated))
         self.total_episodes += len(ended)
-        if len(ended) and next_obs is not None:
-            self.start_episodes(next_obs, ended.tolist())
+        if len(ended):
+            self.start_episodes(ended.tolist())
 
     def flush(self) -> None:
         """Write the steps buffered so far as a chunk, atomically, and update the manifest."""
-        if self._n == 0 and not self._reset_obs:
+        if self._n == 0:
             return
         n = self._n
         name = f"chunk_{len(self._chunks):05d}.npz"
         buffer = io.BytesIO()
-        reset_obs = np.stack(self._reset_obs) if self._reset_obs else np.zeros((0, *self.obs_shape), dtype=np.float32)
         np.savez(
             buffer,
             obs=self._obs[:n],
             reward=self._reward[:n],
             terminated=self._terminated[:n],
             truncated=self._truncated[:n],
-            env=self._env[:n],
             episode=self._episode[:n],
-            reset_obs=reset_obs,
-            reset_episode=np.asarray(self._reset_episode, dtype=np.int64),
         )
         atomic_write_bytes(self.path / name, buffer.getvalue())
         rewarded = int((self._reward[:n] > 0).sum())
-        self._chunks.append({"file": name, "n_steps": n, "n_rewarded": rewarded, "n_resets": len(self._reset_obs)})
+        self._chunks.append({"file": name, "n_steps": n, "n_rewarded": rewarded})
         self.total_steps += n
         self.total_rewarded += rewarded
         self._n = 0
-        self._reset_obs, self._reset_episode = [], []
         self._write_manifest(complete=False)
 
     def close(self) -> None:
@@ -182,16 +161,7 @@ class RolloutWriter:
             "written_at": time.strftime("%Y-%m-%dT%H:%M:%S"),
             "metadata": self.metadata,
         }
-        atomic_write_bytes(self.path / MANIFEST, (json.dumps(manifest, indent=1) + "\n").encode())
-
-
-def _find_vecnormalize(venv: VecEnv) -> VecNormalize | None:
-    inner: Any = venv
-    while isinstance(inner, VecEnvWrapper):
-        if isinstance(inner, VecNormalize):
-            return inner
-        inner = inner.venv
-    return None
+        atomic_write_text(self.path / MANIFEST, json.dumps(manifest, indent=1) + "\n")
 
 
 class RolloutLogger(BaseCallback):
@@ -209,6 +179,8 @@ class RolloutLogger(BaseCallback):
     :param task_id: the task id to store.
     :param reward_key: info key holding the task reward, if the training reward differs.
     :param chunk_size: steps per chunk (the logger's memory is one chunk).
+    :param factors: name -> observation indices (or slice) of each state factor, stored in the
+        manifest so that ``inspect-encoder`` can measure what ``z`` encodes without being told.
     :param metadata: extra JSON-serialisable information for the manifest.
     """
 
@@ -218,6 +190,7 @@ class RolloutLogger(BaseCallback):
         task_id: int | None = None,
         reward_key: str | None = None,
         chunk_size: int = 50_000,
+        factors: dict[str, slice | Sequence[int]] | None = None,
         metadata: dict[str, Any] | None = None,
         verbose: int = 0,
     ) -> None:
@@ -226,15 +199,18 @@ class RolloutLogger(BaseCallback):
         self.task_id = task_id
         self.reward_key = reward_key
         self.chunk_size = chunk_size
-        self.metadata = metadata
+        self.metadata = dict(metadata or {})
+        if factors is not None:
+            self.metadata["factors"] = {name: _indices(ix) for name, ix in factors.items()}
         self.writer: RolloutWriter | None = None
         self._vecnorm: VecNormalize | None = None
 
     def _init_callback(self) -> None:
         assert self.training_env is not None
         venv = self.training_env
-        self._vecnorm = _find_vecnormalize(venv)
-        meta = {"algorithm": type(self.model).__name__, **(self.metadata or {})}
+        vecnorm = unwrap_vec_wrapper(venv, VecNormalize)
+        self._vecnorm = vecnorm if isinstance(vecnorm, VecNormalize) else None
+        meta = {"algorithm": type(self.model).__name__, **self.metadata}
         shape = venv.observation_space.shape
         if shape is None:
             raise ValueError(f"RolloutLogger supports array observations only, got {venv.observation_space}")
@@ -244,11 +220,8 @@ class RolloutLogger(BaseCallback):
         return self._vecnorm.unnormalize_obs(obs) if self._vecnorm is not None else obs  # type: ignore[return-value]
 
     def _on_training_start(self) -> None:
-        assert self.writer is not None
-        last = self.model._last_obs  # the first observations of the episodes about to run
-        if self._vecnorm is not None:
-            last = self._vecnorm.get_original_obs()
-        self.writer.start_episodes(np.asarray(last))
+        assert self.writer is not None  # made by _init_callback
+        self.writer.start_episodes()
 
     def _on_step(self) -> bool:
         assert self.writer is not None
@@ -265,7 +238,7 @@ class RolloutLogger(BaseCallback):
             truncated[i] = bool(info.get("TimeLimit.truncated", False))
         rewards = self._task_rewards(infos)
         terminated = np.logical_and(dones, ~truncated)
-        self.writer.add(produced, rewards, terminated, truncated, next_obs=np.asarray(next_obs))
+        self.writer.add(produced, rewards, terminated, truncated)
         return True
 
     def _task_rewards(self, infos: list[dict[str, Any]]) -> np.ndarray:
@@ -285,6 +258,14 @@ class RolloutLogger(BaseCallback):
     def _on_training_end(self) -> None:
         if self.writer is not None:
             self.writer.close()
+
+
+def _indices(ix: slice | Sequence[int]) -> list[int]:
+    if isinstance(ix, slice):
+        if ix.stop is None:
+            raise ValueError(f"factors: a slice needs an explicit stop, got {ix}")
+        return list(range(*ix.indices(ix.stop)))
+    return [int(i) for i in ix]
 
 
 # -------------------------------------------------------------------- reading
@@ -324,6 +305,8 @@ class TaskLog:
     episode: np.ndarray
     terminated: np.ndarray
     truncated: np.ndarray
+    #: the manifest's ``metadata`` (env id, state factors, how it was collected, ...)
+    metadata: dict[str, Any] = field(default_factory=dict)
 
     @property
     def n_steps(self) -> int:
@@ -350,6 +333,7 @@ def load_task_log(path: str | Path) -> TaskLog:
             for key in parts:
                 parts[key].append(data[key])
     shape = tuple(manifest["obs_shape"])
+    metadata = dict(manifest.get("metadata") or {})
     if not manifest["chunks"]:
         return TaskLog(
             manifest["task_id"],
@@ -359,9 +343,10 @@ def load_task_log(path: str | Path) -> TaskLog:
             np.zeros(0, np.int64),
             np.zeros(0, bool),
             np.zeros(0, bool),
+            metadata,
         )
     arrays = {k: np.concatenate(v) for k, v in parts.items()}
-    return TaskLog(manifest["task_id"], path, **arrays)
+    return TaskLog(manifest["task_id"], path, metadata=metadata, **arrays)
 
 
 def task_log_folders(path: str | Path) -> list[Path]:
@@ -374,6 +359,26 @@ def task_log_folders(path: str | Path) -> list[Path]:
     if not folders:
         raise FileNotFoundError(f"no rollout logs in {root}")
     return folders
+
+
+def oversample_indices(
+    indices: np.ndarray, rewarded: np.ndarray, batch_size: int, rewarded_fraction: float, rng: np.random.Generator
+) -> np.ndarray:
+    """Draw ``batch_size`` of ``indices`` with replacement, ``round(batch_size *
+    rewarded_fraction)`` of them among those whose ``rewarded`` flag is set (all uniformly if
+    none is): the one oversampling rule of the package.
+
+    :param indices: the step indices to draw from.
+    :param rewarded: one flag per entry of ``indices``.
+
+    >>> oversample_indices(np.arange(4), np.array([0, 0, 0, 1], bool), 4, 0.5, np.random.default_rng(0))[2:]
+    array([3, 3])
+    """
+    n_pos = round(batch_size * rewarded_fraction)
+    positive = indices[rewarded]
+    if n_pos == 0 or len(positive) == 0:
+        return rng.choice(indices, size=batch_size)
+    return np.concatenate([rng.choice(indices, size=batch_size - n_pos), rng.choice(positive, size=n_pos)])
 
 
 class PriorTaskDataset:
@@ -424,24 +429,31 @@ class PriorTaskDataset:
     def task_ids(self) -> list[int | None]:
         return [t.task_id for t in self.tasks]
 
+    @property
+    def metadata(self) -> dict[str, Any]:
+        """The first task's manifest metadata (env id, factors, how the logs were made)."""
+        return self.tasks[0].metadata
+
+    @property
+    def factors(self) -> dict[str, list[int]] | None:
+        """Name -> observation indices of each state factor, if the logs name them
+        (``metadata["factors"]``, written by the pusher's ``collect`` or ``RolloutLogger(factors=...)``)."""
+        factors = self.metadata.get("factors")
+        return None if factors is None else {str(k): [int(i) for i in v] for k, v in factors.items()}
+
     def sample(
         self, batch_size: int, task: int, rng: np.random.Generator | None = None, rewarded_fraction: float = 0.0
     ) -> tuple[np.ndarray, np.ndarray]:
         """A batch ``(obs, reward)`` of task number ``task`` (0-based position, not id).
 
-        :param rewarded_fraction: at least this fraction of the batch is drawn from the task's
-            rewarded steps (oversampling against the sparse-reward imbalance).
+        :param rewarded_fraction: this fraction of the batch is drawn from the task's rewarded
+            steps (oversampling against the sparse-reward imbalance; see
+            :func:`oversample_indices`).
         """
-        rng = rng or np.random.default_rng()
         log = self.tasks[task]
-        n_pos = round(batch_size * rewarded_fraction)
-        idx = rng.integers(0, log.n_steps, size=batch_size - n_pos)
-        if n_pos:
-            rewarded = np.flatnonzero(log.reward > 0)
-            if len(rewarded):
-                idx = np.concatenate([idx, rng.choice(rewarded, size=n_pos)])
-            else:
-                idx = np.concatenate([idx, rng.integers(0, log.n_steps, size=n_pos)])
+        idx = oversample_indices(
+            np.arange(log.n_steps), log.reward > 0, batch_size, rewarded_fraction, rng or np.random.default_rng()
+        )
         return log.obs[idx], log.reward[idx]
 
     def __repr__(self) -> str:

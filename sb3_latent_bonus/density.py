@@ -25,17 +25,11 @@ class VAEDensity:
     The encoder maps ``z`` (size ``input_dim``) through ``hidden`` units to a diagonal Gaussian
     over a code of size ``latent_dim``; the decoder maps a code back to the mean of a Gaussian
     over ``z`` with a fixed standard deviation ``decoder_std`` (or a learned one). Defaults:
-    32-32 ReLU, code size 2, ``decoder_std=0.05``, 3 epochs per refit, Adam at 1e-3, batch 256.
-    The prototype used 64-64 and 5 epochs; the refit runs after every rollout, so its cost
-    counts: on 2,048 latents 32-32 fits 3.4x faster (17 vs 58 ms per 5-epoch refit) and reaches
-    nearly the same loss after 30 refits (0.45 vs 0.43 nats), and 3 epochs keep TRPO's overhead
-    near 3% (5 epochs: 7%, ``benchmarks/bonus_overhead.py``); warm starts carry the fit across
-    refits. A code of 2 suffices for positions in the plane, and a decoder
-    standard deviation of 0.05 (about the size of an object, for latents of unit scale) makes
-    the bonus resolve distances of that size. The network runs in NumPy (see
-    :mod:`sb3_latent_bonus.numpy_nn`). ``fit`` is warm-started: each call continues
-    from the weights and optimizer state of the last (the first author's best variant: refit
-    on the latest batch only, never re-initialised).
+    32-32 ReLU, code size 2, ``decoder_std=0.05``, 3 epochs per refit, Adam at 1e-3, batch 256
+    (why these: the docs page "The latent bonus"). The network runs in NumPy (see
+    :mod:`sb3_latent_bonus.numpy_nn`). ``fit`` is warm-started: each call continues from the
+    weights and optimizer state of the last (the first author's best variant: refit on the
+    latest batch only, never re-initialised).
 
     :param input_dim: size of ``z``.
     :param latent_dim: size of the VAE's code.
@@ -110,31 +104,50 @@ class VAEDensity:
 
     # ------------------------------------------------------------------ fit
 
+    def _log_likelihood(self, z: np.ndarray, recon: np.ndarray) -> np.ndarray:
+        """``log N(z; recon, diag(exp(log_std))^2)`` over the last axis."""
+        r = (z - recon) * np.exp(-self.log_std)
+        return -0.5 * (r * r).sum(-1) - self.log_std.sum() - 0.5 * self.input_dim * _LOG_2PI
+
+    def _neg_elbo(
+        self, z: np.ndarray, eps: np.ndarray | None, keep: bool = False
+    ) -> tuple[np.ndarray, tuple[Any, ...]]:
+        """The one definition of the negative ELBO: ``-log p(z | h) + KL(q(h | z) || N(0, I))``
+        per sample, with ``h = mu + std * eps`` (``eps=None``: the posterior mean ``h = mu``).
+        With ``keep`` it also returns what :meth:`loss_and_grads` needs."""
+        d = self.latent_dim
+        if keep:
+            stats, enc_cache = self.encoder.forward(z)
+        else:
+            stats, enc_cache = self.encoder(z), None
+        mu, raw_lv = stats[:, :d], stats[:, d:]
+        logvar = np.clip(raw_lv, _LOGVAR_MIN, _LOGVAR_MAX)
+        std = np.exp(0.5 * logvar)
+        h = mu if eps is None else mu + std * eps
+        if keep:
+            recon, dec_cache = self.decoder.forward(h)
+        else:
+            recon, dec_cache = self.decoder(h), None
+        kl = 0.5 * (mu * mu + np.exp(logvar) - 1.0 - logvar).sum(1)
+        value = -self._log_likelihood(z, recon) + kl
+        return value, (enc_cache, dec_cache, mu, raw_lv, logvar, std, recon)
+
     def loss_and_grads(self, z: np.ndarray, eps: np.ndarray) -> tuple[float, list[np.ndarray]]:
         """Mean negative ELBO of a batch with reparameterisation noise ``eps`` and its gradient
         with respect to the optimizer's parameters: encoder, decoder, then ``log_std`` (zero
         when the decoder's standard deviation is fixed)."""
-        n, d = len(z), self.latent_dim
-        stats, enc_cache = self.encoder.forward(z)
-        mu, raw_lv = stats[:, :d], stats[:, d:]
-        logvar = np.clip(raw_lv, _LOGVAR_MIN, _LOGVAR_MAX)
-        std = np.exp(0.5 * logvar)
-        h = mu + std * eps
-        recon, dec_cache = self.decoder.forward(h)
+        n = len(z)
+        values, (enc_cache, dec_cache, mu, raw_lv, logvar, std, recon) = self._neg_elbo(z, eps, keep=True)
         inv_var = np.exp(-2.0 * self.log_std)
         r = z - recon
-        r2 = r * r * inv_var
-        nll = 0.5 * r2.sum(1) + self.log_std.sum() + 0.5 * self.input_dim * _LOG_2PI
-        kl = 0.5 * (mu * mu + np.exp(logvar) - 1.0 - logvar).sum(1)
-        loss = float((nll + kl).mean())
         dec_grads, dh = self.decoder.backward(dec_cache, -(r * inv_var) / n)
         dmu = dh + mu / n
         inside = (raw_lv > _LOGVAR_MIN) & (raw_lv < _LOGVAR_MAX)
         dlv = (dh * eps * 0.5 * std + 0.5 * (np.exp(logvar) - 1.0) / n) * inside
         enc_grads, _ = self.encoder.backward(enc_cache, np.concatenate([dmu, dlv], axis=1))
         grads = [*enc_grads, *dec_grads]
-        grads.append((n - r2.sum(0)) / n if self.learn_std else np.zeros(self.input_dim))
-        return loss, grads
+        grads.append((n - (r * r * inv_var).sum(0)) / n if self.learn_std else np.zeros(self.input_dim))
+        return float(values.mean()), grads
 
     def fit(self, z: np.ndarray, epochs: int | None = None) -> float:
         """Continue training on ``z`` (shape ``(n, input_dim)``) for ``epochs`` passes.
@@ -165,22 +178,17 @@ class VAEDensity:
         """Per-sample negative ELBO of ``z`` (shape ``(n, input_dim)``): the estimate of
         :math:`-\\log p(z)`, in nats, float64, shape ``(n,)``."""
         z = self._check(z, "z").astype(np.float64, copy=False)
-        stats = self.encoder(z)
-        d = self.latent_dim
-        mu, logvar = stats[:, :d], np.clip(stats[:, d:], _LOGVAR_MIN, _LOGVAR_MAX)
-        log_std = self.log_std
-        const = log_std.sum() + 0.5 * self.input_dim * _LOG_2PI
-        inv_std = np.exp(-log_std)
         if self.n_samples == 0:
-            r = (z - self.decoder(mu)) * inv_std
-            kl = 0.5 * (mu * mu + np.exp(logvar) - 1.0 - logvar).sum(1)
-            return np.asarray(0.5 * (r * r).sum(1) + const + kl)
-        k = self.n_samples
+            return self._neg_elbo(z, None)[0]
+        # k > 0: the k-sample importance-weighted bound (k = 1 is the single-sample ELBO).
+        d, k = self.latent_dim, self.n_samples
+        stats = self.encoder(z)
+        mu, logvar = stats[:, :d], np.clip(stats[:, d:], _LOGVAR_MIN, _LOGVAR_MAX)
         std = np.exp(0.5 * logvar)
         eps = self._rng.standard_normal((k, *mu.shape))
         h = mu[None] + std[None] * eps  # (k, n, d)
         recon = self.decoder(h.reshape(-1, d)).reshape(k, len(z), -1)
-        log_pz_h = -0.5 * (((z[None] - recon) * inv_std) ** 2).sum(-1) - const
+        log_pz_h = self._log_likelihood(z[None], recon)
         log_ph = -0.5 * (h**2).sum(-1) - 0.5 * d * _LOG_2PI
         log_qh = -0.5 * (eps**2).sum(-1) - np.log(std).sum(-1)[None] - 0.5 * d * _LOG_2PI
         log_w = log_pz_h + log_ph - log_qh  # (k, n)

@@ -18,8 +18,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from sb3_latent_bonus.data import PriorTaskDataset
-from sb3_latent_bonus.features import FeatureMap, register_feature_map
+from sb3_latent_bonus.data import PriorTaskDataset, oversample_indices
+from sb3_latent_bonus.features import FeatureMap
 from sb3_latent_bonus.numpy_nn import NumpyMLP
 from sb3_latent_bonus.serialization import load_state, save_state
 
@@ -234,12 +234,12 @@ class EncoderFeatures(FeatureMap):
         return f"EncoderFeatures({self.net!r}, scale={self.scale})"
 
 
-register_feature_map(
-    "encoder",
-    lambda d: EncoderFeatures(
+def encoder_features_from_dict(d: dict[str, Any]) -> EncoderFeatures:
+    """Rebuild the feature map saved by :meth:`EncoderFeatures.to_dict` (registered as kind
+    ``"encoder"`` in :mod:`sb3_latent_bonus.features`)."""
+    return EncoderFeatures(
         MultiHeadRewardNet.from_state({"config": d["config"], "state_dict": d["state_dict"]}), d["scale"]
-    ),
-)
+    )
 
 
 # ------------------------------------------------------------------- training
@@ -346,8 +346,7 @@ def train_encoder(
         net.obs_std.copy_(torch.as_tensor(np.maximum(all_train.std(0), 1e-3)))
     obs_t = [torch.as_tensor(log.obs) for log in dataset.tasks]
     rew_t = [torch.as_tensor(log.reward) for log in dataset.tasks]
-    rewarded = [tr[log.reward[tr] > 0] for log, tr in zip(dataset.tasks, train_idx)]
-    n_pos = round(batch_size * rewarded_fraction)
+    rewarded = [log.reward[tr] > 0 for log, tr in zip(dataset.tasks, train_idx)]
     optimizer = torch.optim.AdamW(net.parameters(), lr=lr, weight_decay=weight_decay)
     history = EncoderHistory()
     best: tuple[float, dict[str, torch.Tensor] | None] = (math.inf, None)
@@ -373,12 +372,10 @@ def train_encoder(
     for epoch in epoch_iter:
         running = 0.0
         for _ in range(steps_per_epoch):
-            batches = []
-            for k in range(n_tasks):
-                pick = rng.choice(train_idx[k], size=batch_size - n_pos if len(rewarded[k]) else batch_size)
-                if len(rewarded[k]) and n_pos:
-                    pick = np.concatenate([pick, rng.choice(rewarded[k], size=n_pos)])
-                batches.append(pick)
+            batches = [
+                oversample_indices(train_idx[k], rewarded[k], batch_size, rewarded_fraction, rng)
+                for k in range(n_tasks)
+            ]
             obs = torch.cat([obs_t[k][torch.as_tensor(b)] for k, b in enumerate(batches)])
             target = torch.cat([rew_t[k][torch.as_tensor(b)] for k, b in enumerate(batches)])
             z = net.encode(obs).view(n_tasks, batch_size, -1)
@@ -435,3 +432,39 @@ def plot_history(history: EncoderHistory, path: str | Path) -> Path:
     ax.legend()
     ax.set_title("multi-headed reward encoder")
     return save_figure(fig, path)
+
+
+def input_indices_from_spec(spec: str, obs_dim: int, factors: dict[str, list[int]] | None = None) -> list[int] | None:
+    """The observation entries an encoder reads, from a short text (the CLI's ``--inputs``).
+
+    :param spec: ``"all"`` (``None``: every entry), ``"no-NAME"`` (every entry but those of
+        factor ``NAME``, e.g. ``"no-goal"``) or indices and ranges like ``"0:16,18"``.
+    :param obs_dim: observation size.
+    :param factors: name -> indices of the data's state factors (for ``"no-NAME"``).
+
+    >>> input_indices_from_spec("no-goal", 6, {"goal": [4, 5]}), input_indices_from_spec("0:2,5", 6)
+    ([0, 1, 2, 3], [0, 1, 5])
+    """
+    if spec == "all":
+        return None
+    if spec.startswith("no-"):
+        name = spec[3:]
+        if not factors or name not in factors:
+            known = sorted(factors or {})
+            raise ValueError(
+                f"inputs={spec!r}: the logs name no factor {name!r} (their factors: {known or 'none'}); "
+                "pass indices like 0:16 instead"
+            )
+        drop = set(factors[name])
+        return [i for i in range(obs_dim) if i not in drop]
+    out: list[int] = []
+    for part in spec.split(","):
+        try:
+            if ":" in part:
+                a, b = part.split(":")
+                out.extend(range(int(a), int(b)))
+            else:
+                out.append(int(part))
+        except ValueError:
+            raise ValueError(f"inputs: expected 'all', 'no-NAME' or indices like 0:16,18, got {part!r}") from None
+    return out

@@ -6,8 +6,9 @@ fixed slice of the state (the oracle, ``o_0``) and the identity (the full-state 
 
 from __future__ import annotations
 
+import importlib
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -142,21 +143,37 @@ class SliceFeatures(FeatureMap):
         return f"SliceFeatures(indices={self.indices.tolist()})"
 
 
-_FEATURE_MAPS: dict[str, Any] = {}
+#: kind -> how to rebuild it from :meth:`FeatureMap.to_dict`: a callable, or a
+#: ``"module:function"`` string imported on first use (so that loading a saved bonus in a
+#: fresh process finds the encoder's kind without anyone having imported the encoder first).
+_FEATURE_MAPS: dict[str, Callable[[dict[str, Any]], FeatureMap] | str] = {
+    "identity": lambda d: IdentityFeatures(d.get("obs_dim")),
+    "slice": lambda d: SliceFeatures(d["indices"], d.get("obs_dim")),
+    "encoder": "sb3_latent_bonus.encoder:encoder_features_from_dict",
+}
 
 
-def register_feature_map(kind: str, from_dict: Any) -> None:
-    """Register how to rebuild a feature map of ``kind`` from its :meth:`FeatureMap.to_dict`."""
+def register_feature_map(kind: str, from_dict: Callable[[dict[str, Any]], FeatureMap] | str) -> None:
+    """Register how to rebuild a feature map of ``kind`` from its :meth:`FeatureMap.to_dict`.
+
+    :param kind: the map's :attr:`FeatureMap.kind`.
+    :param from_dict: a callable, or a ``"module:function"`` string imported when a file of that
+        kind is first loaded (register your own maps this way to load them in fresh processes).
+    """
     _FEATURE_MAPS[kind] = from_dict
-
-
-register_feature_map("identity", lambda d: IdentityFeatures(d.get("obs_dim")))
-register_feature_map("slice", lambda d: SliceFeatures(d["indices"], d.get("obs_dim")))
 
 
 def feature_map_from_dict(d: dict[str, Any]) -> FeatureMap:
     """Rebuild a feature map saved with :meth:`FeatureMap.to_dict`."""
     kind = d.get("kind")
     if kind not in _FEATURE_MAPS:
-        raise ValueError(f"unknown feature map kind {kind!r}; known: {sorted(_FEATURE_MAPS)}")
-    return _FEATURE_MAPS[kind](d)
+        raise ValueError(
+            f"unknown feature map kind {kind!r}; known: {sorted(_FEATURE_MAPS)} "
+            "(register your own with sb3_latent_bonus.features.register_feature_map)"
+        )
+    factory = _FEATURE_MAPS[kind]
+    if isinstance(factory, str):
+        module, _, name = factory.partition(":")
+        loaded: Callable[[dict[str, Any]], FeatureMap] = getattr(importlib.import_module(module), name)
+        _FEATURE_MAPS[kind] = factory = loaded
+    return factory(d)

@@ -25,6 +25,9 @@ import numpy as np
 
 from sb3_latent_bonus.features import FeatureMap
 
+#: A factor's observation entries: a slice or a list of indices.
+FactorIndex = slice | list[int]
+
 #: A factor whose positions vary less than this (standard deviation, arena units) within a new
 #: task's rollouts is not probed there: its R^2 would measure noise.
 MIN_WITHIN_STD = 0.01
@@ -65,23 +68,23 @@ def probe_r2(
 
 
 def sensitivity(
-    feature_map: FeatureMap, states: np.ndarray, factors: dict[str, slice], rng: np.random.Generator
+    feature_map: FeatureMap, states: np.ndarray, factors: dict[str, FactorIndex], rng: np.random.Generator
 ) -> dict[str, float]:
     """Mean distance ``z`` moves when one factor is resampled from the other states' values."""
     z0 = feature_map(states)
     out = {}
     for name, sl in factors.items():
         moved = states.copy()
-        moved[:, sl] = states[rng.permutation(len(states)), sl]
+        moved[:, sl] = states[rng.permutation(len(states))][:, sl]
         out[name] = float(np.linalg.norm(feature_map(moved) - z0, axis=1).mean())
     return out
 
 
-def shuffle_factors(states: np.ndarray, factors: dict[str, slice], rng: np.random.Generator) -> np.ndarray:
+def shuffle_factors(states: np.ndarray, factors: dict[str, FactorIndex], rng: np.random.Generator) -> np.ndarray:
     """A copy of ``states`` with each factor permuted independently across rows."""
     out = states.copy()
     for sl in factors.values():
-        out[:, sl] = states[rng.permutation(len(states)), sl]
+        out[:, sl] = states[rng.permutation(len(states))][:, sl]
     return out
 
 
@@ -99,12 +102,18 @@ class EncoderReport:
     reward: dict[str, Any] = field(default_factory=dict)
     n_states: int = 0
     n_new_tasks: int = 0
+    interest: str | None = None
+    agent: str | None = None
 
-    def goals(self, interest: str = "o_0") -> dict[str, Any]:
-        """The encoder issue's targets, measured: within-task R^2 of the object of interest >=
-        0.9; its share of the moving factors' sensitivity >= 0.8; shuffled mean R^2 over the
-        other objects <= 0.2."""
-        others = [f for f in self.moving if f not in (interest, "pusher")]
+    def goals(self) -> dict[str, Any]:
+        """The targets for a good encoder, measured (empty without an ``interest`` factor):
+        within-task R^2 of the factor of interest >= 0.9; its share of the moving factors'
+        sensitivity >= 0.8; shuffled mean R^2 over the other moving factors but the agent <=
+        0.2."""
+        interest = self.interest
+        if interest is None:
+            return {}
+        others = [f for f in self.moving if f not in (interest, self.agent)]
         mean_other = float(np.nanmean([self.r2_shuffled[f] for f in others])) if others else float("nan")
         within = self.r2_within_new_tasks.get(interest, float("nan"))
         share = self.moving_share.get(interest, float("nan"))
@@ -145,16 +154,13 @@ class EncoderReport:
                 f"{f:8s} {self.sensitivity_share[f]:11.1%} {'' if ms is None else f'{ms:.1%}':>12s} "
                 f"{rw:9.3f} {self.r2_shuffled[f]:11.3f}"
             )
-        g = self.goals()
-        lines.append(
-            "goals: R2 within new tasks[o_0] {:.3f} (>= 0.9), moving share[o_0] {:.1%} (>= 80%), "
-            "shuffled mean R2 other objects {:.3f} (<= 0.2): {}".format(
-                g["r2_within_new_tasks[o_0]"],
-                g["moving_share[o_0]"],
-                g["r2_shuffled_mean_other_objects"],
-                "met" if g["met"] else "NOT met",
+        g, k = self.goals(), self.interest
+        if g:
+            lines.append(
+                f"goals: R2 within new tasks[{k}] {g[f'r2_within_new_tasks[{k}]']:.3f} (>= 0.9), "
+                f"moving share[{k}] {g[f'moving_share[{k}]']:.1%} (>= 80%), shuffled mean R2 other "
+                f"objects {g['r2_shuffled_mean_other_objects']:.3f} (<= 0.2): {'met' if g['met'] else 'NOT met'}"
             )
-        )
         if self.reward:
             lines.append(
                 f"reward heads: mean AUC {self.reward.get('mean_auc', float('nan')):.3f}, "
@@ -167,9 +173,11 @@ class EncoderReport:
 def inspect_feature_map(
     feature_map: FeatureMap,
     states: np.ndarray,
-    factors: dict[str, slice],
+    factors: dict[str, FactorIndex],
     new_task_states: Sequence[np.ndarray] = (),
-    moving: Sequence[str] | None = None,
+    static: Sequence[str] = (),
+    interest: str | None = None,
+    agent: str | None = None,
     seed: int = 0,
     max_states: int = 20_000,
 ) -> EncoderReport:
@@ -177,9 +185,12 @@ def inspect_feature_map(
 
     :param feature_map: the map to inspect (e.g. ``EncoderFeatures``).
     :param states: held-out states ``(n, obs_dim)`` (e.g. the prior tasks' validation split).
-    :param factors: name -> slice of the observation.
+    :param factors: name -> slice or indices of the observation.
     :param new_task_states: one array of rollout states per held-out new task.
-    :param moving: the factors that move during a task (default: all but ``goal``).
+    :param static: factors that do not move within a task (the pusher's goal); the others are
+        the moving factors.
+    :param interest: the factor the reward depends on, for :meth:`EncoderReport.goals`.
+    :param agent: the factor the agent moves directly (left out of the goals' "other" factors).
     :param seed: seeds the resampling and probe splits.
     :param max_states: subsample ``states`` to at most this many.
     """
@@ -188,7 +199,10 @@ def inspect_feature_map(
     if len(states) > max_states:
         states = states[rng.choice(len(states), max_states, replace=False)]
     names = list(factors)
-    moving = [f for f in (moving if moving is not None else [n for n in names if n != "goal"]) if f in factors]
+    for name in (*static, *(n for n in (interest, agent) if n is not None)):
+        if name not in factors:
+            raise ValueError(f"factor {name!r} is not among the factors {names}")
+    moving = [n for n in names if n not in static]
     sens = sensitivity(feature_map, states, factors, rng)
     total = sum(sens.values()) or 1.0
     moving_total = sum(sens[f] for f in moving) or 1.0
@@ -214,6 +228,8 @@ def inspect_feature_map(
         r2_shuffled=r2_shuf,
         n_states=len(states),
         n_new_tasks=len(new_task_states),
+        interest=interest,
+        agent=agent,
     )
 
 
@@ -276,29 +292,3 @@ def reward_quality(net: Any, dataset: Any, val_idx: Sequence[np.ndarray]) -> dic
         "mean_auc": float(np.nanmean([h["auc"] for h in per_head])),
         "mean_mse": float(np.mean([h["mse"] for h in per_head])),
     }
-
-
-def pusher_new_task_states(
-    task_ids: Sequence[int], steps: int = 4000, noise: float = 0.5, seed: int = 0, **env_kwargs: Any
-) -> list[np.ndarray]:
-    """Rollout states of a noisy scripted pusher on each new task (fixed layout, as the bonus
-    sees a new task)."""
-    from sb3_latent_bonus.envs.object_pusher import ObjectPusherEnv
-    from sb3_latent_bonus.envs.scripted import ScriptedPusher
-
-    out = []
-    for j, task_id in enumerate(task_ids):
-        env = ObjectPusherEnv(task_id=task_id, **env_kwargs)
-        g = env.geometry
-        rng = np.random.default_rng(seed + j)
-        policy = ScriptedPusher(g.object_radius, g.pusher_radius, g.n_objects, g.object_of_interest, noise, seed + j)
-        obs, _ = env.reset(seed=seed + j)
-        states = []
-        for t in range(steps):
-            obs, *_ = env.step(policy(obs))
-            states.append(obs)
-            if (t + 1) % 100 == 0:
-                obs, _ = env.reset()
-                policy.noise = float(rng.uniform(0, noise))
-        out.append(np.asarray(states))
-    return out

@@ -43,6 +43,11 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         raise
 
 
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` atomically (see :func:`atomic_write_bytes`)."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
 def save_state(path: str | Path, kind: str, version: int, payload: dict[str, Any]) -> Path:
     """Save ``payload`` as a file of ``kind`` and format ``version``, atomically."""
     import io

@@ -13,12 +13,15 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from stable_baselines3.common.env_util import is_wrapped
 from stable_baselines3.common.monitor import Monitor
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize, is_vecenv_wrapped
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
-from sb3_latent_bonus.bonus import BetaSchedule, BonusModel
+from sb3_latent_bonus.bonus import BonusModel, load_bonus_file, save_bonus_file
+from sb3_latent_bonus.episodes import EpisodeTracker, SuccessGate
 from sb3_latent_bonus.features import FeatureMap, IdentityFeatures, SliceFeatures
+from sb3_latent_bonus.schedules import BetaSchedule
 
 SCORING_MODES = ("auto", "step", "rollout")
 EncoderSpec = str | Path | FeatureMap | slice | list[int] | tuple[int, ...] | None
@@ -60,30 +63,11 @@ def _build_model(
     return BonusModel(make_feature_map(encoder), beta=beta, **kwargs)
 
 
-class _EpisodeTracker:
-    """Task return, length and success of the running episode of each env."""
-
-    def __init__(self, n: int) -> None:
-        self.returns = np.zeros(n)
-        self.lengths = np.zeros(n, dtype=np.int64)
-        self.success = np.zeros(n, dtype=bool)
-
-    def step(self, extrinsic: np.ndarray) -> None:
-        self.returns += extrinsic
-        self.lengths += 1
-        self.success |= extrinsic > 0
-
-    def end(self, i: int, model: BonusModel, info: dict[str, Any]) -> None:
-        success = bool(self.success[i]) or bool(info.get("is_success", False))
-        info["extrinsic_episode"] = {"r": float(self.returns[i]), "l": int(self.lengths[i])}
-        model.record_episode(float(self.returns[i]), success)
-        self.returns[i], self.lengths[i], self.success[i] = 0.0, 0, False
-
-
 class _BonusState:
-    """What both wrappers expose of their bonus model: the freeze flag and saving."""
+    """What both wrappers expose of their bonus model: the freeze flag, episodes and saving."""
 
     bonus_model: BonusModel
+    episodes: EpisodeTracker
 
     @property
     def training(self) -> bool:
@@ -94,9 +78,18 @@ class _BonusState:
     def training(self, value: bool) -> None:
         self.bonus_model.training = bool(value)
 
+    @property
+    def success_gate(self) -> SuccessGate:
+        """The rule that switches the bonus off (see ``success_threshold``)."""
+        return self.episodes.gate
+
     def save_bonus(self, path: str | Path) -> Path:
-        """Save the bonus state (see :meth:`BonusModel.save`), e.g. beside ``model.save``."""
-        return self.bonus_model.save(path)
+        """Save the bonus state and the success gate to one file, e.g. beside ``model.save``."""
+        return save_bonus_file(path, self.bonus_model, self.episodes.gate)
+
+
+def _gate(success_threshold: float | None, success_window: int, gate: SuccessGate | None) -> SuccessGate:
+    return gate if gate is not None else SuccessGate(success_threshold, success_window)
 
 
 class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
@@ -121,6 +114,10 @@ class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
     :param beta: bonus weight or schedule (see :class:`~sb3_latent_bonus.bonus.BonusModel`).
     :param bonus_model: an existing model to share (then ``encoder``, ``beta`` and
         ``bonus_kwargs`` are ignored).
+    :param success_threshold: switch the bonus off for good once this fraction of the last
+        ``success_window`` episodes succeeded (a task reward > 0 or ``info["is_success"]``);
+        ``None`` (default) never.
+    :param success_window: number of recent episodes for ``success_threshold``.
     :param monitor: put a Monitor inside when the env has none (default True).
     :param bonus_kwargs: more arguments of :class:`~sb3_latent_bonus.bonus.BonusModel`.
     """
@@ -131,31 +128,32 @@ class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
         encoder: EncoderSpec = None,
         beta: float | dict[str, Any] | BetaSchedule = 0.1,
         bonus_model: BonusModel | None = None,
+        success_threshold: float | None = None,
+        success_window: int = 100,
         monitor: bool = True,
+        success_gate: SuccessGate | None = None,
         **bonus_kwargs: Any,
     ) -> None:
-        from stable_baselines3.common.env_util import is_wrapped
-
         if monitor and not is_wrapped(env, Monitor):
             env = Monitor(env)
         super().__init__(env)
         self.bonus_model = _build_model(encoder, beta, bonus_model, **bonus_kwargs)
         self.bonus_model.check_observation_space(env.observation_space)
-        self._episode = _EpisodeTracker(1)
+        self.episodes = EpisodeTracker(1, self.bonus_model, _gate(success_threshold, success_window, success_gate))
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
-        weighted, _ = self.bonus_model.bonus(np.asarray(obs)[None])
+        bonus = float(self.bonus_model.bonus(np.asarray(obs)[None])[0])
         extrinsic = float(reward)
         info["extrinsic_reward"] = extrinsic
-        info["exploration_bonus"] = float(weighted[0])
-        self._episode.step(np.array([extrinsic]))
+        info["exploration_bonus"] = bonus
+        self.episodes.step(np.array([extrinsic]))
         if terminated or truncated:
-            self._episode.end(0, self.bonus_model, info)
-        return obs, float(self.bonus_model.reward(extrinsic, float(weighted[0]))), terminated, truncated, info
+            self.episodes.end(0, info)
+        return obs, float(self.bonus_model.reward(extrinsic, bonus)), terminated, truncated, info
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
-        self._episode = _EpisodeTracker(1)
+        self.episodes.reset_envs()
         return self.env.reset(**kwargs)
 
 
@@ -186,7 +184,12 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
     :param beta: bonus weight or schedule.
     :param bonus_model: an existing model to use (then ``encoder``, ``beta``, ``bonus_kwargs``
         are ignored).
+    :param success_threshold: switch the bonus off for good once this fraction of the last
+        ``success_window`` episodes (of all envs) succeeded; ``None`` (default) never.
+    :param success_window: number of recent episodes for ``success_threshold``.
     :param scoring: ``"auto"``, ``"step"`` or ``"rollout"``.
+    :param success_gate: an existing gate (from a saved state; then ``success_threshold`` and
+        ``success_window`` are ignored).
     :param bonus_kwargs: more arguments of :class:`~sb3_latent_bonus.bonus.BonusModel`.
     """
 
@@ -196,30 +199,37 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
         encoder: EncoderSpec = None,
         beta: float | dict[str, Any] | BetaSchedule = 0.1,
         bonus_model: BonusModel | None = None,
+        success_threshold: float | None = None,
+        success_window: int = 100,
         scoring: str = "auto",
+        success_gate: SuccessGate | None = None,
         **bonus_kwargs: Any,
     ) -> None:
         if scoring not in SCORING_MODES:
             raise ValueError(f"scoring must be one of {SCORING_MODES}, got {scoring!r}")
-        inner: Any = venv
-        while isinstance(inner, VecEnvWrapper):
-            if isinstance(inner, VecNormalize):
-                raise ValueError(
-                    "VecLatentEntropyBonus must sit below VecNormalize, so latents come from raw observations: "
-                    "use VecNormalize(VecLatentEntropyBonus(venv, ...)) instead of "
-                    "VecLatentEntropyBonus(VecNormalize(venv), ...)"
-                )
-            inner = inner.venv
+        if is_vecenv_wrapped(venv, VecNormalize):
+            raise ValueError(
+                "VecLatentEntropyBonus must sit below VecNormalize, so latents come from raw observations: "
+                "use VecNormalize(VecLatentEntropyBonus(venv, ...)) instead of "
+                "VecLatentEntropyBonus(VecNormalize(venv), ...)"
+            )
+        if is_vecenv_wrapped(venv, VecLatentEntropyBonus):
+            raise ValueError(
+                "venv already has a VecLatentEntropyBonus: two bonus wrappers would both add their bonus; "
+                "wrap the VecEnv once (combine feature maps into one FeatureMap if you need both)"
+            )
         super().__init__(venv)
         self.bonus_model = _build_model(encoder, beta, bonus_model, **bonus_kwargs)
         self.bonus_model.check_observation_space(venv.observation_space)
-        self._episode = _EpisodeTracker(venv.num_envs)
+        self.episodes = EpisodeTracker(
+            venv.num_envs, self.bonus_model, _gate(success_threshold, success_window, success_gate)
+        )
         self.scoring = scoring
         self.deferred = False
         self._rollout_obs: list[np.ndarray] = []
 
     def reset(self) -> Any:
-        self._episode = _EpisodeTracker(self.num_envs)
+        self.episodes.reset_envs()
         return self.venv.reset()
 
     def defer_scoring(self) -> bool:
@@ -253,16 +263,18 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
             self._rollout_obs.append(produced)
             total = np.zeros_like(rewards) if model.pure_exploration else rewards
         else:
-            weighted, _ = model.bonus(produced)
+            weighted = model.bonus(produced)
             for info, b in zip(infos, weighted.tolist()):
                 info["exploration_bonus"] = b
             total = np.asarray(model.reward(extrinsic, weighted), dtype=np.float32)
-        self._episode.step(extrinsic)
+        self.episodes.step(extrinsic)
         for j in ended.tolist():
-            self._episode.end(j, model, infos[j])
+            self.episodes.end(j, infos[j])
         return obs, total, dones, infos
 
     @classmethod
-    def load(cls, path: str | Path, venv: VecEnv) -> VecLatentEntropyBonus:
-        """Wrap ``venv`` with the bonus state saved at ``path`` (as ``VecNormalize.load``)."""
-        return cls(venv, bonus_model=BonusModel.load(path))
+    def load(cls, path: str | Path, venv: VecEnv, **kwargs: Any) -> VecLatentEntropyBonus:
+        """Wrap ``venv`` with the bonus state and success gate saved at ``path`` (as
+        ``VecNormalize.load``); ``kwargs`` go to the constructor (e.g. ``scoring``)."""
+        model, gate = load_bonus_file(path)
+        return cls(venv, bonus_model=model, success_gate=gate, **kwargs)

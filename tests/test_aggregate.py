@@ -43,3 +43,11 @@ def test_stratified_bootstrap_resamples_within_tasks() -> None:
     )
     with pytest.raises(ValueError, match="n_runs, n_tasks"):
         stratified_bootstrap_ci(np.zeros(3))
+
+
+def test_matches_rliable_where_it_is_installed() -> None:
+    metrics = pytest.importorskip("rliable.metrics")
+    assert iqm(OURS) == pytest.approx(float(metrics.aggregate_iqm(OURS)))
+    assert probability_of_improvement(OURS, BASE) == pytest.approx(
+        float(metrics.probability_of_improvement(OURS, BASE))
+    )

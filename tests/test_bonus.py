@@ -5,15 +5,8 @@ import warnings
 import numpy as np
 import pytest
 
-from sb3_latent_bonus.bonus import (
-    BonusModel,
-    ConstantBeta,
-    ExponentialBeta,
-    InversePowerBeta,
-    LinearBeta,
-    RunningStd,
-    make_schedule,
-)
+from sb3_latent_bonus.bonus import BonusModel, load_bonus_file, save_bonus_file
+from sb3_latent_bonus.episodes import SuccessGate
 from sb3_latent_bonus.features import IdentityFeatures, SliceFeatures, feature_map_from_dict
 from sb3_latent_bonus.serialization import FormatError
 
@@ -26,65 +19,36 @@ def _fitted_model(**kwargs: object) -> BonusModel:
     return model
 
 
-def test_schedules_have_exact_values() -> None:
-    assert ConstantBeta(0.2).value(50) == 0.2
-    assert InversePowerBeta(0.1, d=1.0).value(0) == 0.1
-    assert InversePowerBeta(0.1, d=1.0).value(4) == pytest.approx(0.02)
-    assert ExponentialBeta(1.0, rate=0.5).value(3) == 0.125
-    assert LinearBeta(1.0, iterations=4).value(1) == 0.75
-    assert LinearBeta(1.0, iterations=4).value(9) == 0.0
-    assert make_schedule(0.3).value(7) == 0.3
-    for s in (ConstantBeta(0.2), InversePowerBeta(0.1, 0.7), ExponentialBeta(0.5, 0.9), LinearBeta(0.4, 10)):
-        assert make_schedule(s.to_dict()).to_dict() == s.to_dict()
-
-
-@pytest.mark.parametrize(
-    ("spec", "match"),
-    [
-        (-0.1, "beta must be a finite number >= 0"),
-        (float("nan"), "beta"),
-        ({"type": "cosine", "beta": 0.1}, "schedule type"),
-        ({"type": "linear", "beta": 0.1, "iterations": 0}, "iterations"),
-        ({"type": "exponential", "beta": 0.1, "rate": 1.5}, "rate"),
-        ({"type": "constant", "beta": 0.1, "speed": 2}, "bad arguments"),
-        ("0.1", "beta must be a number"),
-    ],
-)
-def test_bad_schedules_are_refused(spec: object, match: str) -> None:
-    with pytest.raises(ValueError, match=match):
-        make_schedule(spec)  # type: ignore[arg-type]
-
-
-def test_running_std_matches_numpy_on_the_concatenation() -> None:
-    rng = np.random.default_rng(0)
-    batches = [rng.normal(3.0, 2.0, size=n) for n in (1, 7, 100, 33)]
-    r = RunningStd(epsilon=0.0 + 1e-12)
-    for b in batches:
-        r.update(b)
-    allv = np.concatenate(batches)
-    assert r.mean == pytest.approx(allv.mean(), rel=1e-9)
-    assert r.var == pytest.approx(allv.var(), rel=1e-9)
-    assert r.count == pytest.approx(len(allv))
-
-
 def test_bonus_is_zero_before_the_first_refit_and_latents_are_recorded() -> None:
     model = BonusModel(SliceFeatures([1]))
-    weighted, raw = model.bonus(np.array([[0.0, 1.0], [0.0, 2.0]]))
+    weighted = model.bonus(np.array([[0.0, 1.0], [0.0, 2.0]]))
     np.testing.assert_array_equal(weighted, [0.0, 0.0])
-    np.testing.assert_array_equal(raw, [0.0, 0.0])
     assert model.n_pending == 2
+    assert model.pop_stats() == {
+        "bonus/beta": 0.1,
+        "bonus/iteration": 0.0,
+        "bonus/normalizer_std": 1.0,
+        "bonus/on": 1.0,
+        "bonus/mean": 0.0,
+        "bonus/std": 0.0,
+        "bonus/raw_mean": 0.0,
+    }
 
 
 def test_bonus_is_beta_times_neg_elbo_over_the_normaliser_std() -> None:
     model = _fitted_model(beta=0.3)
     obs = np.array([[0.1, 0.2, 9.0], [1.5, -1.0, 9.0]])
-    weighted, raw = model.bonus(obs)
+    model.pop_stats()
+    weighted = model.bonus(obs)
     expected_raw = model.density.neg_elbo(obs[:, :2])
-    np.testing.assert_array_equal(raw, expected_raw)
-    np.testing.assert_allclose(weighted, 0.3 * expected_raw / model.normalizer.std, rtol=1e-15)
+    np.testing.assert_allclose(weighted, 0.3 * expected_raw / model.normalizer_std, rtol=1e-15)
+    stats = model.pop_stats()
+    assert stats["bonus/mean"] == pytest.approx(weighted.mean(), rel=1e-12)
+    assert stats["bonus/std"] == pytest.approx(weighted.std(), rel=1e-9)
+    assert stats["bonus/raw_mean"] == pytest.approx(expected_raw.mean(), rel=1e-12)
     unnormalised = _fitted_model(beta=0.3, normalize=False)
-    w2, r2 = unnormalised.bonus(obs)
-    np.testing.assert_allclose(w2, 0.3 * r2, rtol=1e-15)
+    w2 = unnormalised.bonus(obs)
+    np.testing.assert_allclose(w2, 0.3 * unnormalised.density.neg_elbo(obs[:, :2]), rtol=1e-15)
 
 
 def test_normaliser_holds_the_std_of_each_refits_neg_elbo() -> None:
@@ -114,14 +78,15 @@ def test_fit_uses_the_recorded_latents_and_clears_them() -> None:
 
 def test_freeze_records_nothing_and_keeps_statistics() -> None:
     model = _fitted_model()
-    before = model.normalizer.to_dict()
+    before = (float(model.normalizer.mean), float(model.normalizer.var), model.normalizer.count)
     model.training = False
-    weighted, _ = model.bonus(np.ones((5, 3)))
+    model.pop_stats()
+    weighted = model.bonus(np.ones((5, 3)))
     assert np.all(weighted != 0)  # the bonus is still given
     assert model.n_pending == 0
+    assert "bonus/mean" not in model.pop_stats()
     assert model.fit() is None
-    model.record_episode(1.0, True)
-    assert model.normalizer.to_dict() == before
+    assert (float(model.normalizer.mean), float(model.normalizer.var), model.normalizer.count) == before
     assert model.iteration == 1
 
 
@@ -130,15 +95,11 @@ def test_pure_exploration_drops_the_task_reward() -> None:
     assert BonusModel(IdentityFeatures(2)).reward(5.0, 0.25) == 5.25
 
 
-def test_success_gate_switches_the_bonus_off_for_good() -> None:
-    model = BonusModel(IdentityFeatures(2), beta=0.5, success_threshold=0.5, success_window=4)
-    for success in (True, False, False, True):
-        assert model.beta == 0.5
-        model.record_episode(0.0, success)
-    assert model.switched_off and model.beta == 0.0
-    for _ in range(10):
-        model.record_episode(0.0, False)
-    assert model.beta == 0.0
+def test_switch_off_zeroes_beta_for_good() -> None:
+    model = BonusModel(IdentityFeatures(2), beta=0.5)
+    assert model.beta == 0.5
+    model.switch_off()
+    assert model.beta == 0.0 and model.pop_stats()["bonus/on"] == 0.0
 
 
 def test_warns_once_when_never_refit() -> None:
@@ -158,18 +119,39 @@ def test_nan_observations_raise_instead_of_a_nan_bonus() -> None:
 
 
 def test_save_load_round_trip_gives_the_same_bonus(tmp_path: object) -> None:
-    model = _fitted_model(beta={"type": "inverse_power", "beta": 0.2, "d": 0.5}, success_threshold=0.9)
-    model.record_episode(1.0, True)
+    model = _fitted_model(beta={"type": "inverse_power", "beta": 0.2, "d": 0.5})
     path = model.save("bonus.pt")
     loaded = BonusModel.load(path)
     obs = np.random.default_rng(1).normal(size=(10, 3))
-    np.testing.assert_array_equal(model.bonus(obs)[0], loaded.bonus(obs)[0])
+    np.testing.assert_array_equal(model.bonus(obs), loaded.bonus(obs))
     assert loaded.iteration == model.iteration == 1
     assert loaded.schedule.to_dict() == model.schedule.to_dict()
-    assert loaded.normalizer.to_dict() == model.normalizer.to_dict()
+    assert loaded.state_dict()["normalizer"] == model.state_dict()["normalizer"]
     model.fit()
     loaded.fit()
-    np.testing.assert_array_equal(model.bonus(obs)[0], loaded.bonus(obs)[0])
+    np.testing.assert_array_equal(model.bonus(obs), loaded.bonus(obs))
+
+
+def test_bonus_file_keeps_the_success_gate(tmp_path: object) -> None:
+    gate = SuccessGate(0.5, window=3)
+    for s in (True, False):
+        gate.record(s)
+    save_bonus_file("b.pt", _fitted_model(), gate)
+    model, loaded = load_bonus_file("b.pt")
+    assert loaded is not None and loaded.to_dict() == {"threshold": 0.5, "window": 3, "successes": [True, False]}
+    assert model.iteration == 1
+    assert load_bonus_file(_fitted_model().save("plain.pt"))[1] is None
+
+
+def test_format_1_files_still_load_with_their_gate(tmp_path: object) -> None:
+    from sb3_latent_bonus.serialization import save_state
+
+    state = _fitted_model().state_dict()
+    state.update(success_threshold=0.1, success_window=100, successes=[True])
+    save_state("v1.pt", "bonus_model", 1, {"state": state})
+    model, gate = load_bonus_file("v1.pt")
+    assert model.iteration == 1
+    assert gate is not None and gate.to_dict() == {"threshold": 0.1, "window": 100, "successes": [True]}
 
 
 def test_load_refuses_files_that_are_not_ours(tmp_path: object) -> None:
@@ -210,8 +192,6 @@ def test_feature_maps_round_trip_and_check_spaces() -> None:
     ("kwargs", "match"),
     [
         ({"beta": -1.0}, "beta"),
-        ({"success_threshold": 1.5}, "success_threshold"),
-        ({"success_window": 0}, "success_window"),
         ({"max_pending": 0}, "max_pending"),
     ],
 )

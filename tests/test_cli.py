@@ -94,14 +94,14 @@ def test_every_flag_of_every_subcommand_has_help() -> None:
 def test_inspect_with_named_factors_and_new_task_logs_without_reward(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from sb3_latent_bonus.collect import collect_prior_tasks
     from sb3_latent_bonus.data import RolloutWriter
+    from sb3_latent_bonus.envs.collect import collect_prior_tasks
 
     data, enc = tmp_path / "prior", tmp_path / "enc.pt"
     collect_prior_tasks(data, [0, 1], 800, n_jobs=1)
     assert main(["train-encoder", str(data), "--out", str(enc), "--epochs", "1", "--steps-per-epoch", "2"]) == 0
     new = RolloutWriter(tmp_path / "new" / "task_9", 9, (18,))  # a new task's rollouts, never rewarded
-    new.start_episodes(np.zeros((1, 18)))
+    new.start_episodes()
     rng = np.random.default_rng(0)
     for _ in range(50):
         new.add(rng.uniform(-0.5, 0.5, (1, 18)), np.zeros(1), np.zeros(1, bool), np.zeros(1, bool))

@@ -47,8 +47,10 @@ def test_logger_records_exactly_what_the_env_produced(tmp_path: Path, vec_normal
     assert manifest["task_id"] == 7 and manifest["complete"] and manifest["n_steps"] == 30
     assert manifest["n_episodes"] == 6 and manifest["n_rewarded"] == 6
     assert [c["n_steps"] for c in manifest["chunks"]] == [6, 6, 6, 6, 6]  # 7-step chunks hold 2 steps of 3 envs
+    np.testing.assert_array_equal(log.episode[:6], [0, 1, 2, 0, 1, 2])  # one episode number per env
+    np.testing.assert_array_equal(log.episode[15:18], [3, 4, 5])  # new numbers after the truncations
     with np.load(tmp_path / "task" / "chunk_00000.npz") as first:
-        np.testing.assert_array_equal(first["reset_obs"], np.float32([[0.0, 0.5]] * 3))
+        assert sorted(first.files) == ["episode", "obs", "reward", "terminated", "truncated"]
 
 
 def test_logger_takes_the_task_reward_not_the_bonus(tmp_path: Path) -> None:
@@ -69,7 +71,7 @@ def test_reward_key_names_a_missing_key(tmp_path: Path) -> None:
 
 def test_a_crash_mid_chunk_leaves_earlier_chunks_loadable(tmp_path: Path) -> None:
     writer = RolloutWriter(tmp_path / "t", 1, (2,), n_envs=1, chunk_size=4)
-    writer.start_episodes(np.zeros((1, 2)))
+    writer.start_episodes()
     for i in range(10):
         writer.add(np.full((1, 2), i), np.array([i % 2]), np.array([False]), np.array([False]))
     # simulated crash: the process dies with 2 steps buffered and a half-written temporary file
@@ -83,7 +85,7 @@ def test_a_crash_mid_chunk_leaves_earlier_chunks_loadable(tmp_path: Path) -> Non
 def test_dataset_round_trip_repr_and_sampling(tmp_path: Path) -> None:
     for task in (3, 4):
         w = RolloutWriter(tmp_path / f"task_{task}", task, (3,), chunk_size=100)
-        w.start_episodes(np.zeros((1, 3)))
+        w.start_episodes()
         for i in range(50):
             w.add(np.full((1, 3), task + i / 100), np.array([float(i % 10 == 0)]), np.array([False]), np.array([False]))
         w.close()
@@ -98,7 +100,7 @@ def test_dataset_round_trip_repr_and_sampling(tmp_path: Path) -> None:
 def test_dataset_refuses_bad_inputs(tmp_path: Path) -> None:
     def write(name: str, shape: tuple[int, ...], rewards: list[float]) -> Path:
         w = RolloutWriter(tmp_path / name, 0, shape)
-        w.start_episodes(np.zeros((1, *shape)))
+        w.start_episodes()
         for r in rewards:
             w.add(np.zeros((1, *shape)), np.array([r]), np.array([False]), np.array([False]))
         w.close()
@@ -137,7 +139,7 @@ def test_memory_is_bounded_by_one_chunk(tmp_path: Path) -> None:
     writer = RolloutWriter(tmp_path / "big", 0, (obs_dim,), n_envs=n_envs, chunk_size=20_000)
     obs = np.random.default_rng(0).random((n_envs, obs_dim), dtype=np.float32)
     flags = np.zeros(n_envs, dtype=bool)
-    writer.start_episodes(obs)
+    writer.start_episodes()
     tracemalloc.start()
     for _ in range(3000):  # 300k steps = 15 chunks
         writer.add(obs, flags.astype(np.float32), flags, flags)
@@ -147,3 +149,11 @@ def test_memory_is_bounded_by_one_chunk(tmp_path: Path) -> None:
     assert writer.total_steps == 300_000 and len(read_manifest(tmp_path / "big")["chunks"]) == 15
     # One chunk is 20k x 18 float32 = 1.4 MB (preallocated); flushing copies it once into the npz.
     assert peak < 8 * 2**20
+
+
+def test_the_logger_stores_the_factors_it_is_given(tmp_path: Path) -> None:
+    algo = PPO("MlpPolicy", make_vec_env(CounterEnv, n_envs=1), n_steps=10, batch_size=10, device="cpu")
+    algo.learn(10, callback=RolloutLogger(tmp_path / "t", factors={"time": slice(0, 1), "offset": [1]}))
+    ds = PriorTaskDataset(tmp_path / "t")
+    assert ds.factors == {"time": [0], "offset": [1]}
+    assert ds.metadata["algorithm"] == "PPO"

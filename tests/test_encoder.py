@@ -24,7 +24,7 @@ def synthetic_dataset(root: Path, n: int = 4000, seed: int = 0) -> PriorTaskData
         x = rng.uniform(-1, 1, size=(n, 10)).astype(np.float32)
         d = np.linalg.norm(x[:, :2] - np.float32(centre), axis=1)
         r = np.where(d < 0.35, 1.0 - d / 0.35, 0.0)
-        w.start_episodes(x[:1])
+        w.start_episodes()
         for i in range(n):
             w.add(x[i : i + 1], r[i : i + 1], np.array([False]), np.array([False]))
         w.close()
@@ -44,7 +44,7 @@ def test_probe_finds_the_two_reward_dimensions_and_not_the_rest(trained: tuple) 
     net, ds = trained
     states = np.concatenate([t.obs for t in ds.tasks])[:5000]
     factors = {f"x{i}": slice(i, i + 1) for i in range(10)}
-    report = inspect_feature_map(net.feature_map(), states, factors, moving=list(factors), seed=0)
+    report = inspect_feature_map(net.feature_map(), states, factors, seed=0)
     relevant = report.sensitivity_share["x0"] + report.sensitivity_share["x1"]
     assert relevant > 0.8
     for i in range(2):
@@ -123,3 +123,16 @@ def test_own_heads_equal_each_task_column_of_all_heads(trained: tuple) -> None:
     own = net.own_heads(z)
     expected = torch.stack([everything[k, :, k] for k in range(5)])
     torch.testing.assert_close(own, expected, rtol=1e-6, atol=1e-6)
+
+
+def test_input_specs_name_factors_or_indices() -> None:
+    from sb3_latent_bonus.encoder import input_indices_from_spec
+
+    factors = {"goal": [4, 5], "agent": [0, 1]}
+    assert input_indices_from_spec("all", 6, factors) is None
+    assert input_indices_from_spec("no-agent", 6, factors) == [2, 3, 4, 5]
+    assert input_indices_from_spec("0:2,4", 6) == [0, 1, 4]
+    with pytest.raises(ValueError, match="name no factor 'goal'"):
+        input_indices_from_spec("no-goal", 6, None)
+    with pytest.raises(ValueError, match="got 'x'"):
+        input_indices_from_spec("0:2,x", 6)

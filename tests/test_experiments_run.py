@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from sb3_latent_bonus.collect import collect_prior_tasks
 from sb3_latent_bonus.data import PriorTaskDataset
 from sb3_latent_bonus.encoder import train_encoder
+from sb3_latent_bonus.envs.collect import collect_prior_tasks
 from sb3_latent_bonus.experiments.run import METHODS, RunSpec, run_one, summarise
 
 

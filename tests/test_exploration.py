@@ -32,7 +32,7 @@ def test_trajectories_start_at_the_task_and_move_the_pusher() -> None:
 def test_bad_explorer_arguments(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="needs encoder"):
         train_explorer("latent", 0, 2048)
-    with pytest.raises(ValueError, match="method must be one of"):
+    with pytest.raises(ValueError, match="method must be"):
         train_explorer("none", 0, 2048)
     assert main(["explore", "--encoder", str(tmp_path / "missing.pt")]) == 2
     assert "--encoder: no such file" in capsys.readouterr().err

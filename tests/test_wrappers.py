@@ -32,7 +32,7 @@ def test_gym_wrapper_bonus_is_beta_times_neg_elbo_of_the_produced_observation() 
     env = LatentEntropyBonusWrapper(CounterEnv(), bonus_model=model)
     env.reset(seed=0)
     for t in range(1, 5):
-        std = model.normalizer.std
+        std = model.normalizer_std
         obs, reward, _, _, info = env.step(np.zeros(1, np.float32))
         expected = 0.2 * model.density.neg_elbo(obs[None].astype(np.float64))[0] / std
         assert info["exploration_bonus"] == pytest.approx(expected, rel=1e-12)
@@ -62,7 +62,7 @@ def test_vec_wrapper_uses_the_terminal_observation_at_episode_ends() -> None:
     terminal = infos[0]["terminal_observation"]
     np.testing.assert_array_equal(terminal, np.float32([0.3, 0.5]))
     np.testing.assert_array_equal(obs[0], np.float32([0.0, 0.5]))  # the next episode's first observation
-    std = model.normalizer.std
+    std = model.normalizer_std
     expected = model.density.neg_elbo(terminal[None].astype(np.float64))[0] / std
     reset_bonus = model.density.neg_elbo(obs[:1].astype(np.float64))[0] / std
     assert abs(expected - reset_bonus) > 1e-3  # the two candidates differ, so the check means something
@@ -150,7 +150,7 @@ def test_rollout_k_is_scored_by_the_vae_fitted_on_rollout_k_minus_1(scoring: str
         # called by VAERetrainCallback after the rollout was scored: snapshot what scored it
         snapshots.append({"state": model.state_dict(), "fitted": model.density.n_fits > 0})
         rewards.append(algo.rollout_buffer.rewards.copy())
-        observations.append(np.concatenate([p[0] for p in model._pending]))
+        observations.append(np.concatenate(list(model._pending._parts)))
         return original_fit()
 
     model.fit = fit_spy  # type: ignore[method-assign]
@@ -164,6 +164,12 @@ def test_rollout_k_is_scored_by_the_vae_fitted_on_rollout_k_minus_1(scoring: str
             assert not snapshots[0]["fitted"]
             expected = np.zeros(len(z))  # no VAE before the first refit: no bonus
         else:
-            expected = 0.5 * before.density.neg_elbo(z) / before.normalizer.std
+            expected = 0.5 * before.density.neg_elbo(z) / before.normalizer_std
         extrinsic = (np.round(z[:, 0] * 10) == 3).astype(np.float64)
         np.testing.assert_allclose(rewards[k].reshape(-1), (extrinsic + expected).astype(np.float32), rtol=1e-5)
+
+
+def test_a_second_bonus_wrapper_is_refused() -> None:
+    once = VecLatentEntropyBonus(DummyVecEnv([CounterEnv]), beta=0.1)
+    with pytest.raises(ValueError, match="already has a VecLatentEntropyBonus"):
+        VecLatentEntropyBonus(once, beta=0.1)

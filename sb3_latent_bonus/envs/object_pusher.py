@@ -14,6 +14,7 @@ from gymnasium import spaces
 
 from sb3_latent_bonus.envs.tasks import (
     PusherGeometry,
+    PusherLayout,
     PusherTask,
     check_fits,
     place_distractors,
@@ -100,7 +101,7 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
     :param damping: fraction of its velocity a free object keeps after one second (pymunk's
         ``Space.damping``; default 0.5: a pushed object slides on for a while, as on a table.
         At 0.05, the prototype's value read as pymunk's damping, TRPO with the oracle bonus never
-        solved a new task in 300k steps; at 0.5 it solved one of two; see the docs).
+        solved a new task; see the docs page "The object-pusher family").
     :param friction: Coulomb friction of every shape (objects, pusher, walls; default 0.5).
     :param pusher_speed: pusher speed for an action of norm 1 per axis, units/second (default 1).
     :param dt: seconds per env step (default 0.02).
@@ -194,15 +195,17 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_size = render_size
         self.task = self._resolve_task(task_id, task)
 
-        n_obs = 2 * n_objects + 4
+        #: where each factor lies in an observation
+        self.layout = self.geometry.layout
+        n_obs = self.layout.size
         self.observation_space = spaces.Box(-1.0, 1.0, shape=(n_obs,), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
 
         self._sub_dt = self.dt / substeps
         self._obs = np.zeros(n_obs, dtype=np.float64)
-        self._n_positions = n_obs - 2
-        self._pusher_index = n_obs - 4
-        self._interest_index = 2 * object_of_interest
+        self._n_positions = self.layout.positions.stop
+        self._pusher_index = self.layout.pusher.start
+        self._interest_index = self.layout.interest.start
         self._step_length = self.pusher_speed * self.dt
         self._inv_dt = 1.0 / self.dt
         self._pusher_bound = self.geometry.pusher_bound
@@ -233,10 +236,7 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         >>> ObjectPusherEnv.observation_factors(2)
         {'o_0': slice(0, 2, None), 'o_1': slice(2, 4, None), 'pusher': slice(4, 6, None), 'goal': slice(6, 8, None)}
         """
-        factors = {f"o_{k}": slice(2 * k, 2 * k + 2) for k in range(n_objects)}
-        factors["pusher"] = slice(2 * n_objects, 2 * n_objects + 2)
-        factors["goal"] = slice(2 * n_objects + 2, 2 * n_objects + 4)
-        return factors
+        return PusherLayout(n_objects).factors()
 
     def _initial_layout(self) -> tuple[list[tuple[float, float]], tuple[float, float]]:
         task = self.task
@@ -373,8 +373,8 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         objects, pusher = self._initial_layout()
         reader = self._build_space(objects, pusher)
         obs = self._obs
-        obs[-2:] = self.task.goal
-        obs[:-2] = reader.read()
+        obs[self.layout.goal] = self.task.goal
+        obs[self.layout.positions] = reader.read()
         observation, _, info = self._observation_and_info()
         return observation, info
 
@@ -411,7 +411,7 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         positions = reader.read()
         if self._wall_contacts[0]:
             self._keep_inside(positions)
-        obs[:-2] = positions
+        obs[: self._n_positions] = positions
         k = self._interest_index
         distance = math.hypot(obs.item(k) - self._goal_x, obs.item(k + 1) - self._goal_y)
         delta = self.delta
@@ -427,11 +427,11 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
 
         if self._space is None:
             raise gym.error.ResetNeeded("call reset() before render()")
-        obs = self._obs
+        obs, layout = self._obs, self.layout
         return render_frame(
-            objects=obs[:-4].reshape(-1, 2),
-            pusher=obs[-4:-2],
-            goal=obs[-2:],
+            objects=obs[: layout.pusher.start].reshape(-1, 2),
+            pusher=obs[layout.pusher],
+            goal=obs[layout.goal],
             object_radius=self.geometry.object_radius,
             pusher_radius=self.geometry.pusher_radius,
             delta=self.delta,

@@ -66,10 +66,10 @@ def policy_stats(
     final: list[float] = []
     for t, task_id in enumerate(tasks):
         env = ObjectPusherEnv(task_id=task_id, **env_kwargs)  # type: ignore[arg-type]
-        k = env.geometry.object_of_interest
+        interest = env.layout.interest
         for ep in range(episodes_per_task):
             obs, info = env.reset(seed=seed + 7919 * t + ep)
-            start = obs[2 * k : 2 * k + 2].copy()
+            start = obs[interest].copy()
             ret, hit = 0.0, False
             for _ in range(max_episode_steps):
                 action = rng.uniform(-1, 1, size=2) if policy is None else policy(obs)
@@ -79,7 +79,7 @@ def policy_stats(
                 rewarded += reward > 0
                 hit = hit or reward > 0
                 steps += 1
-            moved += bool(np.linalg.norm(obs[2 * k : 2 * k + 2] - start) > 1e-3)
+            moved += bool(np.linalg.norm(obs[interest] - start) > 1e-3)
             success += hit
             returns.append(ret)
             final.append(float(info["distance"]))
@@ -125,3 +125,30 @@ def save_filmstrip(
     out.parent.mkdir(parents=True, exist_ok=True)
     Image.fromarray(strip).save(out)
     return out
+
+
+def env_demo(out_dir: str | Path, n_tasks: int = 10, episodes: int = 100, seed: int = 0) -> dict[str, object]:
+    """Filmstrips of a random and a scripted episode and the statistics of both policies on
+    ``n_tasks`` prior tasks; writes ``random_policy.png``, ``scripted_policy.png`` and
+    ``policy_stats.json`` into ``out_dir`` and returns the statistics and paths."""
+    import json
+
+    from sb3_latent_bonus.envs.scripted import ScriptedPusher
+    from sb3_latent_bonus.envs.tasks import task_split
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    tasks = task_split(n_tasks, 0).prior
+    random_png = save_filmstrip(out / "random_policy.png", task_id=tasks[0], seed=seed)
+    scripted_png = save_filmstrip(
+        out / "scripted_policy.png", task_id=tasks[0], seed=seed, policy=ScriptedPusher(noise=0.1, seed=seed)
+    )
+    stats = policy_stats(tasks, episodes_per_task=episodes, seed=seed)
+    scripted = policy_stats(
+        tasks, episodes_per_task=max(1, episodes // 10), seed=seed, policy=ScriptedPusher(seed=seed)
+    )
+    table = out / "policy_stats.json"
+    table.write_text(
+        json.dumps({"random_policy": stats.to_dict(), "scripted_policy": scripted.to_dict()}, indent=2) + "\n"
+    )
+    return {"random": stats, "scripted": scripted, "frames": [random_png, scripted_png], "table": table}

@@ -20,6 +20,9 @@ _MASK64 = (1 << 64) - 1
 _TASK_SALT = 0x5B3_1A7E_4B0_0005
 # New-task ids start here; prior-task ids are 0, 1, 2, ... below it.
 NEW_TASK_ID_OFFSET = 1_000_000
+#: Validation-task ids start here: new tasks that are neither prior tasks nor the reported new
+#: tasks, for tuning (see :func:`validation_tasks`).
+VALIDATION_TASK_ID_OFFSET = 2_000_000
 _MAX_TASK_TRIES = 1000
 _MAX_PLACEMENT_TRIES = 200
 
@@ -51,6 +54,74 @@ class SplitMix64:
     def uniform(self, low: float, high: float) -> float:
         """Return a float in [low, high)."""
         return low + (high - low) * self.random()
+
+
+@dataclass(frozen=True)
+class PusherLayout:
+    """Where each state factor lies in a pusher observation ``[o_0, ..., o_{n-1}, pusher, goal]``
+    (each an (x, y) centre): the one definition every module reads.
+
+    :param n_objects: number of objects.
+    :param object_of_interest: index of the object that must reach the goal.
+
+    >>> layout = PusherLayout(2)
+    >>> layout.size, layout.interest, layout.pusher, layout.goal, layout.without_goal()
+    (8, slice(0, 2, None), slice(4, 6, None), slice(6, 8, None), [0, 1, 2, 3, 4, 5])
+    """
+
+    n_objects: int = 7
+    object_of_interest: int = 0
+
+    @classmethod
+    def from_obs_dim(cls, obs_dim: int, object_of_interest: int = 0) -> PusherLayout:
+        """The layout of observations of size ``obs_dim`` (``2 * n_objects + 4``)."""
+        if obs_dim < 6 or obs_dim % 2:
+            raise ValueError(f"a pusher observation has 2 * n_objects + 4 entries, got obs_dim={obs_dim}")
+        return cls((obs_dim - 4) // 2, object_of_interest)
+
+    @property
+    def size(self) -> int:
+        """Entries in one observation."""
+        return 2 * self.n_objects + 4
+
+    def object(self, k: int) -> slice:
+        """Object ``k``'s centre."""
+        return slice(2 * k, 2 * k + 2)
+
+    @property
+    def interest(self) -> slice:
+        """The object of interest's centre (the paper's oracle feature ``o_0``)."""
+        return self.object(self.object_of_interest)
+
+    @property
+    def pusher(self) -> slice:
+        """The pusher's centre."""
+        return slice(2 * self.n_objects, 2 * self.n_objects + 2)
+
+    @property
+    def goal(self) -> slice:
+        """The goal's centre (fixed within a task)."""
+        return slice(2 * self.n_objects + 2, 2 * self.n_objects + 4)
+
+    @property
+    def positions(self) -> slice:
+        """Everything that moves: the objects and the pusher."""
+        return slice(0, 2 * self.n_objects + 2)
+
+    def without_goal(self) -> list[int]:
+        """Indices of every entry but the goal's (what the default encoder reads)."""
+        return list(range(self.goal.start))
+
+    def factors(self) -> dict[str, slice]:
+        """Name -> slice of each factor: ``o_0 ... o_{n-1}``, ``pusher``, ``goal``."""
+        out = {f"o_{k}": self.object(k) for k in range(self.n_objects)}
+        out["pusher"] = self.pusher
+        out["goal"] = self.goal
+        return out
+
+    def factor_indices(self) -> dict[str, list[int]]:
+        """:meth:`factors` as index lists (what log manifests store)."""
+        return {name: list(range(sl.start, sl.stop)) for name, sl in self.factors().items()}
 
 
 @dataclass(frozen=True)
@@ -89,6 +160,11 @@ class PusherGeometry:
     def pusher_bound(self) -> float:
         """Largest absolute coordinate of the pusher's centre inside the arena."""
         return 1.0 - self.pusher_radius
+
+    @property
+    def layout(self) -> PusherLayout:
+        """Where each factor lies in an observation."""
+        return PusherLayout(self.n_objects, self.object_of_interest)
 
 
 @dataclass(frozen=True)
@@ -171,9 +247,26 @@ def task_split(n_prior: int, n_new: int, offset: int = 0) -> TaskSplit:
             f"offset + n_prior must be <= {NEW_TASK_ID_OFFSET} so prior and new ids stay "
             f"disjoint, got offset={offset}, n_prior={n_prior}"
         )
+    if NEW_TASK_ID_OFFSET + offset + n_new > VALIDATION_TASK_ID_OFFSET:
+        raise ValueError(
+            f"offset + n_new must be <= {VALIDATION_TASK_ID_OFFSET - NEW_TASK_ID_OFFSET} so new ids stay below the "
+            f"validation ids, got offset={offset}, n_new={n_new}"
+        )
     prior = tuple(range(offset, offset + n_prior))
     new = tuple(range(NEW_TASK_ID_OFFSET + offset, NEW_TASK_ID_OFFSET + offset + n_new))
     return TaskSplit(prior=prior, new=new)
+
+
+def validation_tasks(n: int, offset: int = 0) -> tuple[int, ...]:
+    """``n`` validation-task ids: new tasks that are neither prior tasks nor the new tasks that
+    :func:`task_split` reports, for tuning settings before they are run on the reported tasks.
+
+    >>> validation_tasks(2)
+    (2000000, 2000001)
+    """
+    if n < 0 or offset < 0:
+        raise ValueError(f"n and offset must be >= 0, got n={n}, offset={offset}")
+    return tuple(range(VALIDATION_TASK_ID_OFFSET + offset, VALIDATION_TASK_ID_OFFSET + offset + n))
 
 
 def _dist2(a: Point, b: Point) -> float:

@@ -1,4 +1,4 @@
-"""The paper's experiments: aggregation of results across tasks and seeds (more to come)."""
+"""The paper's experiments: one table of methods, single runs, grids, aggregation and figures."""
 
 from sb3_latent_bonus.experiments.aggregate import (
     iqm,

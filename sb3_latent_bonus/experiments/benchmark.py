@@ -3,26 +3,26 @@ held-out new tasks x seeds -> aggregate table, JSON and figures.
 
 Presets (``PRESETS``): ``quick`` (minutes; the demo and CI use it), ``paper`` (TRPO, 10 new
 tasks, 5 seeds, all five methods) and ``paper-ppo`` (the same grid with PPO). Runs execute in
-parallel processes; a run whose folder holds results is never redone, so a long preset can be
-completed over several sittings.
+parallel processes or as Ray tasks (:mod:`sb3_latent_bonus.backends`); a run whose folder
+holds results is never redone, so a long preset can be completed over several sittings.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import time
 import warnings
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from sb3_latent_bonus.backends import BACKENDS, import_ray, run_jobs
 from sb3_latent_bonus.experiments.aggregate import probability_of_improvement, stratified_bootstrap_ci
 from sb3_latent_bonus.experiments.run import METHODS, RESULTS_FILE, RunSpec, run_one
+from sb3_latent_bonus.serialization import atomic_write_text
 
 
 @dataclass
@@ -124,19 +124,30 @@ def run_benchmark(
     out_dir: str | Path,
     n_jobs: int | None = None,
     progress: Callable[[str], None] = print,
+    backend: str = "process",
+    address: str | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) the grid in ``out_dir`` and write ``results.json``, ``table.md`` and the
-    figures. Returns the aggregate."""
-    from sb3_latent_bonus.collect import collect_prior_tasks
-    from sb3_latent_bonus.data import PriorTaskDataset
-    from sb3_latent_bonus.encoder import plot_history, train_encoder
+    figures. Returns the aggregate.
+
+    :param n_jobs: most runs at once (default: every CPU).
+    :param backend: where the runs execute: ``"process"`` (local processes) or ``"ray"`` (a
+        local Ray instance, or the cluster at ``address``); see :mod:`sb3_latent_bonus.backends`.
+    :param address: the Ray cluster's address (``backend="ray"`` only).
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if backend == "ray":
+        import_ray()  # fail before any long work when Ray is missing
+    from sb3_latent_bonus.envs.collect import collect_prior_tasks
     from sb3_latent_bonus.envs.tasks import task_split
+    from sb3_latent_bonus.experiments.pipeline import train_encoder_files
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if (out / "config.json").is_file() and load_config(out) != config:
         raise ValueError(f"{out} holds a benchmark with other settings (its config.json); use another --out")
-    (out / "config.json").write_text(json.dumps(asdict(config), indent=1) + "\n")
+    atomic_write_text(out / "config.json", json.dumps(asdict(config), indent=1) + "\n")
     t0 = time.perf_counter()
     encoder: str | None = None
     if "latent" in config.methods:
@@ -145,30 +156,27 @@ def run_benchmark(
             progress(f"[prior] collecting {config.n_prior} prior tasks x {config.prior_steps} steps")
             collect_prior_tasks(out / "prior", task_split(config.n_prior, 0).prior, config.prior_steps, n_jobs=n_jobs)
             progress("[encoder] training")
-            net, history = train_encoder(
-                PriorTaskDataset(out / "prior"), input_indices=range(16), epochs=config.encoder_epochs
+            trained = train_encoder_files(
+                out / "prior", encoder_path, inputs="no-goal", epochs=config.encoder_epochs, progress=False
             )
-            net.save(encoder_path)
-            plot_history(history, out / "encoder_loss.png")
+            trained.loss_figure.replace(out / "encoder_loss.png")
         encoder = str(encoder_path)
     specs = run_specs(config, encoder)
     todo = [s for s in specs if not (out / "runs" / s.run_id / RESULTS_FILE).exists()]
     progress(f"[runs] {len(specs)} runs, {len(specs) - len(todo)} already done, {len(todo)} to go")
-    jobs = max(1, min(n_jobs or os.cpu_count() or 1, len(todo) or 1))
     finished = len(specs) - len(todo)
-    if todo:
-        with ProcessPoolExecutor(jobs) as pool:
-            futures = {pool.submit(_run, s, str(out / "runs" / s.run_id)): s for s in todo}
-            for future in as_completed(futures):
-                r = future.result()
-                finished += 1
-                progress(
-                    f"[runs] {finished}/{len(specs)} {r['run_id']}: final success {r['final_success']:.2f} "
-                    f"({r['seconds']:.0f} s)"
-                )
+
+    def done(r: dict[str, Any]) -> None:
+        nonlocal finished
+        finished += 1
+        success, seconds = r["final_success"], r["seconds"]
+        progress(f"[runs] {finished}/{len(specs)} {r['run_id']}: final success {success:.2f} ({seconds:.0f} s)")
+
+    jobs = [(s, str((out / "runs" / s.run_id).resolve())) for s in todo]
+    run_jobs(_run, jobs, backend=backend, n_jobs=n_jobs, address=address, on_result=done)
     summary = report_benchmark(config, out, encoder)
     summary["wall_seconds_this_sitting"] = time.perf_counter() - t0
-    (out / "results.json").write_text(json.dumps(summary, indent=1) + "\n")
+    atomic_write_text(out / "results.json", json.dumps(summary, indent=1) + "\n")
     return summary
 
 
@@ -210,8 +218,8 @@ def report_benchmark(config: BenchmarkConfig, out_dir: str | Path, encoder: str 
     summary["runs_done"] = len(finished)
     summary["runs_total"] = len(specs)
     summary["run_seconds_total"] = float(sum(r["seconds"] for r in results))
-    (out / "results.json").write_text(json.dumps(summary, indent=1) + "\n")
-    (out / "table.md").write_text(markdown_table(summary) + "\n")
+    atomic_write_text(out / "results.json", json.dumps(summary, indent=1) + "\n")
+    atomic_write_text(out / "table.md", markdown_table(summary) + "\n")
     plot_curves(results, shown, out / "success_curves.png")
     return summary
 

@@ -17,6 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from sb3_latent_bonus.experiments.methods import get_method
+from sb3_latent_bonus.serialization import atomic_write_text
+
+#: how the figure names each state-bonus method's feature map
 FEATURES = {"oracle": "o_0", "latent": "z", "full": "full state"}
 COLORS = {"oracle": "tab:green", "latent": "tab:purple", "full": "tab:blue"}
 
@@ -37,19 +41,15 @@ def train_explorer(
     from stable_baselines3.common.env_util import make_vec_env
 
     from sb3_latent_bonus import ENV_ID
-    from sb3_latent_bonus.callbacks import VAERetrainCallback
-    from sb3_latent_bonus.wrappers import VecLatentEntropyBonus
 
-    if method not in FEATURES:
-        raise ValueError(f"method must be one of {sorted(FEATURES)}, got {method!r}")
-    if method == "latent" and not encoder:
-        raise ValueError("method 'latent' needs encoder=PATH")
+    row = get_method(method)
+    if not row.state_bonus:
+        raise ValueError(f"method must be a state-bonus method, one of {sorted(FEATURES)}, got {method!r}")
     torch.set_num_threads(1)
-    feature = {"latent": encoder, "oracle": slice(0, 2), "full": None}[method]
     venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=seed, env_kwargs={"task_id": task_id})
-    venv = VecLatentEntropyBonus(venv, encoder=feature, beta=beta, pure_exploration=True)
-    model = TRPO("MlpPolicy", venv, n_steps=n_steps, seed=seed, device="cpu", target_kl=0.02)
-    model.learn(total_steps, callback=VAERetrainCallback())
+    setup = row.apply(venv, venv.get_attr("layout", [0])[0], encoder=encoder, beta=beta, pure_exploration=True)
+    model = TRPO("MlpPolicy", setup.venv, n_steps=n_steps, seed=seed, device="cpu", target_kl=0.02)
+    model.learn(total_steps, callback=setup.callbacks)
     return model
 
 
@@ -59,16 +59,16 @@ def rollout_trajectories(model: Any, task_id: int, episodes: int = 100, seed: in
     from sb3_latent_bonus.envs.object_pusher import ObjectPusherEnv
 
     env = ObjectPusherEnv(task_id=task_id)
-    n = env.geometry.n_objects
+    layout = env.layout
     pusher, obj = [], []
     for ep in range(episodes):
         obs, _ = env.reset(seed=seed + ep)
-        p, o = [obs[2 * n : 2 * n + 2].copy()], [obs[0:2].copy()]
+        p, o = [obs[layout.pusher].copy()], [obs[layout.interest].copy()]
         for _ in range(100):
             action, _ = model.predict(obs, deterministic=False)
             obs, *_ = env.step(action)
-            p.append(obs[2 * n : 2 * n + 2].copy())
-            o.append(obs[0:2].copy())
+            p.append(obs[layout.pusher].copy())
+            o.append(obs[layout.interest].copy())
         pusher.append(p)
         obj.append(o)
     return {"pusher": np.asarray(pusher), "object": np.asarray(obj)}
@@ -90,7 +90,7 @@ def plot_trajectories(trajectories: dict[str, dict[str, np.ndarray]], task_id: i
                 if key == "object" and np.abs(traj[-1] - traj[0]).max() < 1e-3:
                     continue  # the object was not moved in this episode
                 ax.plot(traj[:, 0], traj[:, 1], color=COLORS[m], alpha=0.25, lw=0.8)
-            ox, oy = task.objects[0]
+            ox, oy = task.objects[0]  # the default object of interest
             ax.add_patch(plt.Rectangle((ox - 0.04, oy - 0.04), 0.08, 0.08, color="red", zorder=3))
             ax.set_xlim(-1, 1)
             ax.set_ylim(-1, 1)
@@ -141,5 +141,5 @@ def run_exploration(
         "seconds": time.perf_counter() - t0,
         "figure": str(png),
     }
-    (out / "exploration.json").write_text(json.dumps(result, indent=1) + "\n")
+    atomic_write_text(out / "exploration.json", json.dumps(result, indent=1) + "\n")
     return result

@@ -1,10 +1,5 @@
-"""One training run of the paper's comparison: a method on a new task, with its results.
-
-Methods, all through the same code path (only the feature map differs): ``latent`` (ours, the
-learned encoder's ``z``), ``oracle`` (``o_0``), ``full`` (the whole state), ``action_entropy``
-(``ent_coef`` for PPO; a ``-log pi(a|s)`` reward bonus for TRPO, which has no entropy term) and
-``none``.
-"""
+"""One training run of the paper's comparison: a method (a row of
+:data:`~sb3_latent_bonus.experiments.methods.METHODS`) on a new task, with its results."""
 
 from __future__ import annotations
 
@@ -19,9 +14,17 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_latent_bonus.envs.tasks import NEW_TASK_ID_OFFSET
+from sb3_latent_bonus.experiments.methods import METHODS as METHOD_TABLE
+from sb3_latent_bonus.experiments.methods import get_method
+from sb3_latent_bonus.serialization import atomic_write_text
 
-METHODS = ("latent", "oracle", "full", "action_entropy", "none")
-ALGOS = ("trpo", "ppo")
+METHODS = tuple(METHOD_TABLE)
+#: algorithm -> the arguments a run gives it unless ``algo_kwargs`` says otherwise.
+ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
+    "trpo": {"target_kl": 0.02, "n_critic_updates": 20, "learning_rate": 1e-3},
+    "ppo": {},
+}
+ALGOS = tuple(ALGO_DEFAULTS)
 RESULTS_FILE = "results.json"
 
 
@@ -29,7 +32,7 @@ RESULTS_FILE = "results.json"
 class RunSpec:
     """Everything that defines one run (saved as the run's resolved config).
 
-    :param method: one of :data:`METHODS`.
+    :param method: a name of :data:`~sb3_latent_bonus.experiments.methods.METHODS`.
     :param algo: ``"trpo"`` (the paper's) or ``"ppo"``.
     :param task_id: the new task.
     :param seed: the run's seed.
@@ -40,7 +43,7 @@ class RunSpec:
     :param success_threshold: switch the bonus off once this fraction of the last 100 episodes
         succeeded (``None``: never).
     :param encoder: path of the encoder (``latent`` only).
-    :param entropy_beta: weight of the action-entropy bonus (``ent_coef`` for PPO).
+    :param entropy_beta: weight of the action-entropy bonus.
     :param window_steps: success is measured over the episodes of the last this many steps.
     :param env_kwargs: more arguments of the env.
     :param algo_kwargs: more arguments of the algorithm.
@@ -62,12 +65,11 @@ class RunSpec:
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.method not in METHODS:
-            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        method = get_method(self.method)
         if self.algo not in ALGOS:
             raise ValueError(f"algo must be one of {ALGOS}, got {self.algo!r}")
-        if self.method == "latent" and not self.encoder:
-            raise ValueError("method 'latent' needs encoder=PATH (from train-encoder)")
+        if method.needs_encoder and not self.encoder:
+            raise ValueError(f"method {self.method!r} needs encoder=PATH (from train-encoder)")
         if self.total_steps < self.n_envs * self.n_steps:
             raise ValueError(
                 f"total_steps={self.total_steps} is less than one rollout "
@@ -135,7 +137,6 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     from stable_baselines3.common.logger import configure
 
     from sb3_latent_bonus import ENV_ID
-    from sb3_latent_bonus.callbacks import ActionEntropyBonusCallback, VAERetrainCallback
     from sb3_latent_bonus.wrappers import VecLatentEntropyBonus
 
     out = Path(out_dir)
@@ -149,47 +150,35 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
             )
         return loaded
     out.mkdir(parents=True, exist_ok=True)
-    (out / "config.json").write_text(json.dumps(asdict(spec), indent=1) + "\n")
+    atomic_write_text(out / "config.json", json.dumps(asdict(spec), indent=1) + "\n")
     torch.set_num_threads(1)
     t0 = time.perf_counter()
-    venv: Any = make_vec_env(
-        ENV_ID, n_envs=spec.n_envs, seed=spec.seed, env_kwargs={"task_id": spec.task_id, **spec.env_kwargs}
+    env_kwargs = {"task_id": spec.task_id, **spec.env_kwargs}
+    venv: Any = make_vec_env(ENV_ID, n_envs=spec.n_envs, seed=spec.seed, env_kwargs=env_kwargs)
+    layout = venv.get_attr("layout", [0])[0]
+    setup = get_method(spec.method).apply(
+        venv,
+        layout,
+        encoder=spec.encoder,
+        beta=spec.beta,
+        success_threshold=spec.success_threshold,
+        entropy_beta=spec.entropy_beta,
     )
-    callbacks: list[BaseCallback] = [EpisodeRecorder()]
-    algo_kwargs = dict(spec.algo_kwargs)
-    feature = {"latent": spec.encoder, "oracle": slice(0, 2), "full": None}
-    if spec.method in feature:
-        venv = VecLatentEntropyBonus(
-            venv, encoder=feature[spec.method], beta=spec.beta, success_threshold=spec.success_threshold
-        )
-        callbacks.append(VAERetrainCallback())
-    elif spec.method == "action_entropy":
-        if spec.algo == "ppo":
-            algo_kwargs.setdefault("ent_coef", spec.entropy_beta)
-        else:
-            callbacks.append(ActionEntropyBonusCallback(spec.entropy_beta))
-    if spec.algo == "trpo":
-        defaults = {"target_kl": 0.02, "n_critic_updates": 20, "learning_rate": 1e-3}
-        model: Any = TRPO(
-            "MlpPolicy", venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **{**defaults, **algo_kwargs}
-        )
-    else:
-        model = PPO("MlpPolicy", venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
+    recorder = EpisodeRecorder()
+    algo_kwargs = {**ALGO_DEFAULTS[spec.algo], **setup.algo_kwargs, **spec.algo_kwargs}
+    algo_class: Any = TRPO if spec.algo == "trpo" else PPO
+    model = algo_class("MlpPolicy", setup.venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
     model.set_logger(configure(str(out), ["csv"]))
-    model.learn(spec.total_steps, callback=callbacks)
+    model.learn(spec.total_steps, callback=[recorder, *setup.callbacks])
     model.save(out / "model.zip")
-    if isinstance(venv, VecLatentEntropyBonus):
-        venv.save_bonus(out / "model_bonus.pt")
-    recorder = callbacks[0]
-    assert isinstance(recorder, EpisodeRecorder)
+    if isinstance(setup.venv, VecLatentEntropyBonus):
+        setup.venv.save_bonus(out / "model_bonus.pt")
     results = {
         "run_id": spec.run_id,
         "spec": asdict(spec),
         "seconds": time.perf_counter() - t0,
         **summarise(recorder.episodes, spec.total_steps, spec.window_steps),
     }
-    tmp = out / (RESULTS_FILE + ".tmp")
-    tmp.write_text(json.dumps(results, indent=1) + "\n")
-    tmp.replace(done)
-    venv.close()
+    atomic_write_text(done, json.dumps(results, indent=1) + "\n")
+    setup.venv.close()
     return results

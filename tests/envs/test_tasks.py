@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import itertools
 
+import numpy as np
 import pytest
 
 from sb3_latent_bonus.envs.tasks import (
@@ -102,3 +103,30 @@ def test_check_fits_refuses_crowded_arenas() -> None:
     check_fits(PusherGeometry())
     with pytest.raises(ValueError, match="n_objects=60"):
         check_fits(PusherGeometry(n_objects=60, object_radius=0.1))
+
+
+def test_the_layout_is_the_one_definition_of_the_observation() -> None:
+    from sb3_latent_bonus.envs import ObjectPusherEnv, PusherLayout
+
+    env = ObjectPusherEnv(task_id=0, n_objects=3, object_of_interest=1)
+    layout = env.layout
+    assert layout == PusherLayout(3, 1) and layout.size == env.observation_space.shape[0] == 10
+    obs, _ = env.reset(seed=0)
+    np.testing.assert_allclose(obs[layout.interest], env.task.objects[1], atol=1e-6)
+    np.testing.assert_allclose(obs[layout.pusher], env.task.pusher, atol=1e-6)
+    np.testing.assert_allclose(obs[layout.goal], env.task.goal, atol=1e-6)
+    assert layout.factor_indices()["o_1"] == [2, 3] and layout.without_goal() == list(range(8))
+    assert PusherLayout.from_obs_dim(18) == PusherLayout(7, 0)
+    with pytest.raises(ValueError, match="obs_dim=7"):
+        PusherLayout.from_obs_dim(7)
+
+
+def test_validation_tasks_are_neither_prior_nor_reported_new_tasks() -> None:
+    from sb3_latent_bonus.envs import VALIDATION_TASK_ID_OFFSET, task_split, validation_tasks
+
+    val = validation_tasks(3, offset=5)
+    assert val == (2_000_005, 2_000_006, 2_000_007) and min(val) >= VALIDATION_TASK_ID_OFFSET
+    split = task_split(10, 10)
+    assert not set(val) & (set(split.prior) | set(split.new))
+    with pytest.raises(ValueError, match="below the validation ids"):
+        task_split(0, 10, offset=999_995)

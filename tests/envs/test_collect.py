@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sb3_latent_bonus.collect import DenseShapingWrapper, collect_prior_tasks
 from sb3_latent_bonus.data import PriorTaskDataset, load_task_log
 from sb3_latent_bonus.envs import ObjectPusherEnv, PusherTask
+from sb3_latent_bonus.envs.collect import DenseShapingWrapper, collect_prior_tasks
 
 
 def test_shaping_adds_the_distances_and_keeps_the_task_reward() -> None:

@@ -11,9 +11,11 @@ to get them here:
   prior task with a dense shaping reward, ``-(d(pusher, o) + d(o, goal))`` scaled by
   ``shaping_scale``, added to the sparse task reward;
   :class:`~sb3_latent_bonus.data.RolloutLogger` logs every visited state with the *sparse task
-  reward* (``info["task_reward"]``) as the regression target. About 20 s per 120k-step task,
-  but in our measurements PPO solved only 1 of 10 prior tasks that way (see the docs page
-  "Prior-task logs"), so it is not the default.
+  reward* (``info["task_reward"]``) as the regression target. It is not the default: see the
+  docs page "Prior-task logs" for how often PPO solves the prior tasks that way.
+
+Every log's manifest names the pusher's state factors (``metadata["factors"]``), the object of
+interest and the agent, so ``inspect-encoder`` reads them from the data.
 
 Both vary the layout of the other objects every episode by default (``randomize_distractors``):
 with a fixed layout per task the encoder learns the layout as a task label.
@@ -23,10 +25,8 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,9 +34,12 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from sb3_latent_bonus.backends import run_jobs
 from sb3_latent_bonus.data import RolloutWriter, load_task_log
 from sb3_latent_bonus.envs.object_pusher import ObjectPusherEnv
-from sb3_latent_bonus.envs.scripted import ScriptedPusher
+from sb3_latent_bonus.envs.scripted import scripted_rollout
+from sb3_latent_bonus.envs.tasks import PusherLayout
+from sb3_latent_bonus.serialization import atomic_write_text
 
 COLLECT_METHODS = ("ppo", "scripted")
 
@@ -56,11 +59,8 @@ class DenseShapingWrapper(gym.Wrapper[np.ndarray, np.ndarray, np.ndarray, np.nda
         base = env.unwrapped
         if not isinstance(base, ObjectPusherEnv):
             raise ValueError(f"DenseShapingWrapper needs an ObjectPusherEnv, got {type(base).__name__}")
-        n = base.geometry.n_objects
-        k = base.geometry.object_of_interest
-        self._o = slice(2 * k, 2 * k + 2)
-        self._p = slice(2 * n, 2 * n + 2)
-        self._g = slice(2 * n + 2, 2 * n + 4)
+        layout = base.layout
+        self._o, self._p, self._g = layout.interest, layout.pusher, layout.goal
         self.scale = scale
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -86,6 +86,21 @@ def _env_kwargs(task_id: int, randomize_distractors: bool, env_kwargs: dict[str,
     return {"task_id": task_id, "randomize_distractors": randomize_distractors, **(env_kwargs or {})}
 
 
+def pusher_log_metadata(layout: PusherLayout, **extra: Any) -> dict[str, Any]:
+    """What a pusher log's manifest says about its data: the env id, the state factors (name ->
+    observation indices), the object of interest and the agent, plus ``extra``."""
+    from sb3_latent_bonus import ENV_ID
+
+    return {
+        "env_id": ENV_ID,
+        "factors": layout.factor_indices(),
+        "interest_factor": f"o_{layout.object_of_interest}",
+        "agent_factor": "pusher",
+        "static_factors": ["goal"],
+        **extra,
+    }
+
+
 def collect_task_scripted(
     path: str | Path,
     task_id: int,
@@ -102,34 +117,18 @@ def collect_task_scripted(
     others wander: the logs hold both rewarded and unrewarded states.
     """
     t0 = time.perf_counter()
-    env = ObjectPusherEnv(**_env_kwargs(task_id, randomize_distractors, env_kwargs))
-    g = env.geometry
-    rng = np.random.default_rng(seed)
+    kwargs = _env_kwargs(task_id, randomize_distractors, env_kwargs)
+    env = ObjectPusherEnv(**kwargs)
     writer = RolloutWriter(
         path,
         task_id,
         env.observation_space.shape,  # type: ignore[arg-type]
         1,
-        metadata={
-            "method": "scripted",
-            "noise": noise,
-            "env_kwargs": _env_kwargs(task_id, randomize_distractors, env_kwargs),
-        },
+        metadata=pusher_log_metadata(env.layout, method="scripted", noise=noise, env_kwargs=kwargs),
     )
-    obs, _ = env.reset(seed=seed)
-    writer.start_episodes(obs[None])
-    policy = ScriptedPusher(g.object_radius, g.pusher_radius, g.n_objects, g.object_of_interest, noise, seed)
-    t = 0
-    for _ in range(steps):
-        obs, reward, terminated, _, _ = env.step(policy(obs))
-        t += 1
-        truncated = t >= max_episode_steps
-        produced = obs
-        if terminated or truncated:
-            obs, _ = env.reset()
-            policy.noise = float(rng.uniform(0, noise))
-            t = 0
-        writer.add(produced[None], np.array([reward]), np.array([terminated]), np.array([truncated]), obs[None])
+    writer.start_episodes()
+    for step in scripted_rollout(env, steps, noise, seed, max_episode_steps):
+        writer.add(step.obs[None], np.array([step.reward]), np.array([step.terminated]), np.array([step.truncated]))
     writer.close()
     log = load_task_log(path)
     return CollectResult(task_id, str(path), log.n_steps, log.rewarded_fraction, time.perf_counter() - t0)
@@ -166,11 +165,12 @@ def collect_task_ppo(
         wrapper_kwargs={"scale": shaping_scale},
     )
     model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, seed=seed, device="cpu")
+    layout = ObjectPusherEnv(**kwargs).layout
     logger = RolloutLogger(
         path,
         task_id,
         reward_key="task_reward",
-        metadata={"method": "ppo", "shaping_scale": shaping_scale, "env_kwargs": kwargs},
+        metadata=pusher_log_metadata(layout, method="ppo", shaping_scale=shaping_scale, env_kwargs=kwargs),
     )
     model.learn(steps, callback=logger)
     venv.close()
@@ -230,21 +230,13 @@ def collect_prior_tasks(
             for f in path.iterdir():  # an interrupted log: start it again
                 f.unlink()
         todo.append((method, str(path), task_id, steps, seed + i, method_kwargs))
-    n_jobs = max(1, min(n_jobs or os.cpu_count() or 1, len(todo) or 1))
-    if n_jobs == 1:
-        for args in todo:
-            result = _collect_one(*args)
-            results.append(result)
-            if progress:
-                progress(result)
-    else:
-        with ProcessPoolExecutor(n_jobs) as pool:
-            futures = [pool.submit(_collect_one, *args) for args in todo]
-            for future in as_completed(futures):
-                result = future.result()
-                results.append(result)
-                if progress:
-                    progress(result)
+
+    def done(result: CollectResult) -> None:
+        results.append(result)
+        if progress:
+            progress(result)
+
+    run_jobs(_collect_one, todo, n_jobs=n_jobs, on_result=done)
     order = {t: i for i, t in enumerate(task_ids)}
     results.sort(key=lambda r: order[r.task_id])
     summary = {
@@ -253,7 +245,7 @@ def collect_prior_tasks(
         "tasks": [r.__dict__ for r in results],
         "mean_rewarded_fraction": float(np.mean([r.rewarded_fraction for r in results])),
     }
-    (out / "collect_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    atomic_write_text(out / "collect_summary.json", json.dumps(summary, indent=1) + "\n")
     if any(r.rewarded_fraction == 0 or math.isnan(r.rewarded_fraction) for r in results):
         import warnings
 
