@@ -37,11 +37,11 @@ def test_collect_train_inspect_pipeline(tmp_path: Path, capsys: pytest.CaptureFi
     assert enc.with_suffix(".inspect.png").stat().st_size > 0
     assert "mean_auc" in report["reward"]
     capsys.readouterr()
-    args = ["train", "--method", "latent", "--encoder", str(enc), "--steps", "2048", "--out", str(tmp_path / "train")]
+    args = ["train", "--method", "latent", "--encoder", str(enc), "--steps", "4096", "--out", str(tmp_path / "train")]
     assert main(args) == 0
     assert "final success" in capsys.readouterr().out
     results = json.loads((tmp_path / "train" / "trpo-latent-task1000000-seed0" / "results.json").read_text())
-    assert results["n_episodes"] == 16 and results["spec"]["encoder"] == str(enc)
+    assert results["n_episodes"] == 32 and results["spec"]["encoder"] == str(enc)  # 32 envs x 128 steps
 
 
 def test_missing_input_is_one_line_not_a_traceback(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -314,9 +314,9 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
 
         space.on_collision(_OBJECT, _WALL, begin=begin, separate=separate)
         self._space = space
-        self._space_step = space.step
         self._goal_x, self._goal_y = float(self.task.goal[0]), float(self.task.goal[1])
         self._reader = reader = _FastBodies(space, pusher_body, self._n_positions)
+        self._space_step = reader.step
         return reader
 
     def _keep_inside(self, positions: np.ndarray) -> None:
@@ -452,8 +452,9 @@ class _FastBodies:
     static body that holds the walls, whose entry is dropped. The fast path calls the C
     iterator behind :func:`pymunk.batch.get_space_bodies` with a preallocated request and reads
     the result through one NumPy view that lives as long as the space (the body count never
-    changes, so the array is never reallocated). If pymunk's internals change, the public
-    function is used instead; both give the same numbers (tested).
+    changes, so the array is never reallocated), and steps the space with ``cpSpaceStep``
+    directly. If pymunk's internals change, the public functions are used instead; both give
+    the same numbers (tested).
     """
 
     def __init__(self, space: pymunk.Space, pusher: pymunk.Body, n_positions: int, fast: bool = True) -> None:
@@ -461,6 +462,8 @@ class _FastBodies:
         #: ``set_velocity(pusher_handle, (vx, vy))`` sets the pusher's velocity.
         self.set_velocity: Callable[[Any, tuple[float, float]], None] = _set_body_velocity
         self.pusher_handle: Any = pusher
+        #: ``step(dt)`` advances the space by ``dt`` seconds.
+        self.step: Callable[[float], Any] = space.step
         self._n = n_positions
         self._buffer = pymunk.batch.Buffer()
         pymunk.batch.get_space_bodies(space, _POSITION, self._buffer)
@@ -477,9 +480,19 @@ class _FastBodies:
                 iterator = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
                 self._fast = (lib.cpSpaceEachBody, space._space, iterator, request, self._buffer._float_arr)
                 self.set_velocity, self.pusher_handle = lib.cpBodySetVelocity, pusher._body
+                # Space.step checks new bodies' masses, then calls cpSpaceStep and runs the
+                # add/remove/post-step queues, which this env never fills: after the check,
+                # calling cpSpaceStep is the same step without a third of its cost.
+                for body in space.bodies:
+                    if body.body_type == pymunk.Body.DYNAMIC and not (0 < body.mass < math.inf and body.moment > 0):
+                        raise ValueError(f"dynamic bodies need a finite mass > 0 and a moment > 0, got {body}")
+                space._bodies_to_check.clear()
+                c_space, space_step = space._space, lib.cpSpaceStep
+                self.step = lambda dt: space_step(c_space, dt)
             except (ImportError, AttributeError):  # pragma: no cover - depends on pymunk internals
                 self._fast = None
                 self.set_velocity, self.pusher_handle = _set_body_velocity, pusher
+                self.step = space.step
 
     def read(self) -> np.ndarray:
         """The current positions: a view of the batch buffer, overwritten by the next read."""

@@ -24,6 +24,17 @@ from sb3_latent_bonus.experiments.aggregate import probability_of_improvement, s
 from sb3_latent_bonus.experiments.run import METHODS, RESULTS_FILE, RunSpec, run_one
 from sb3_latent_bonus.serialization import atomic_write_text
 
+TASK_SETS = ("new", "validation")
+
+
+def task_ids(task_set: str, n: int) -> tuple[int, ...]:
+    """The first ``n`` ids of the reported new tasks or of the validation tasks."""
+    from sb3_latent_bonus.envs.tasks import task_split, validation_tasks
+
+    if task_set not in TASK_SETS:
+        raise ValueError(f"task_set must be one of {TASK_SETS}, got {task_set!r}")
+    return task_split(0, n).new if task_set == "new" else validation_tasks(n)
+
 
 @dataclass
 class BenchmarkConfig:
@@ -41,6 +52,12 @@ class BenchmarkConfig:
     :param success_threshold: bonus switch-off threshold (the same for every method).
     :param n_envs: envs per run.
     :param n_steps: rollout length per env.
+    :param vec_env: ``"pusher"`` (:class:`~sb3_latent_bonus.envs.vector.PusherVecEnv`) or
+        ``"dummy"`` (SB3's ``make_vec_env``); the same steps either way.
+    :param algo_kwargs: more arguments of the algorithm, over
+        :data:`~sb3_latent_bonus.experiments.run.ALGO_DEFAULTS`.
+    :param task_set: ``"new"`` (the reported new tasks) or ``"validation"`` (validation tasks,
+        ids from 2,000,000: for tuning settings without looking at the reported tasks).
     """
 
     algo: str = "trpo"
@@ -53,16 +70,39 @@ class BenchmarkConfig:
     total_steps: int = 61_440
     beta: float | dict[str, Any] = 0.1
     success_threshold: float | None = None
-    n_envs: int = 8
-    n_steps: int = 256
+    n_envs: int = 32
+    n_steps: int = 64
+    vec_env: str = "pusher"
+    algo_kwargs: dict[str, Any] = field(default_factory=dict)
+    task_set: str = "new"
 
     def __post_init__(self) -> None:
+        if self.task_set not in TASK_SETS:
+            raise ValueError(f"task_set must be one of {TASK_SETS}, got {self.task_set!r}")
         unknown = [m for m in self.methods if m not in METHODS]
         if unknown:
             raise ValueError(f"methods must be among {METHODS}, got {unknown}")
         for name in ("n_prior", "n_new", "seeds", "total_steps", "prior_steps", "encoder_epochs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+
+    def run_spec(self, method: str, task_id: int, seed: int, encoder: str | None = None) -> RunSpec:
+        """The run of this grid for ``method`` on ``task_id`` with ``seed`` (what ``train
+        --preset`` runs by hand)."""
+        return RunSpec(
+            method=method,
+            algo=self.algo,
+            task_id=task_id,
+            seed=seed,
+            total_steps=self.total_steps,
+            n_envs=self.n_envs,
+            n_steps=self.n_steps,
+            vec_env=self.vec_env,
+            beta=self.beta,
+            success_threshold=self.success_threshold,
+            encoder=encoder if method == "latent" else None,
+            algo_kwargs=dict(self.algo_kwargs),
+        )
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> BenchmarkConfig:
@@ -80,7 +120,7 @@ _PAPER = BenchmarkConfig(
     encoder_epochs=60,
     n_new=10,
     seeds=5,
-    total_steps=163_840,  # 80 rollouts of 8 x 256: 250 runs fit about 2 h on 2 cores
+    total_steps=163_840,  # 80 rollouts of 32 x 64 (see the experiments page for the wall time)
     success_threshold=0.1,  # bonus off once 10% of episodes succeed, as in the runs that solved tasks
 )
 PRESETS: dict[str, BenchmarkConfig] = {
@@ -96,27 +136,13 @@ def _run(spec: RunSpec, folder: str) -> dict[str, Any]:
 
 def run_specs(config: BenchmarkConfig, encoder: str | None) -> list[RunSpec]:
     """Every run of the grid, in a fixed order."""
-    from sb3_latent_bonus.envs.tasks import task_split
 
-    specs = []
-    for task_id in task_split(0, config.n_new).new:
-        for seed in range(config.seeds):
-            for method in config.methods:
-                specs.append(
-                    RunSpec(
-                        method=method,
-                        algo=config.algo,
-                        task_id=task_id,
-                        seed=seed,
-                        total_steps=config.total_steps,
-                        n_envs=config.n_envs,
-                        n_steps=config.n_steps,
-                        beta=config.beta,
-                        success_threshold=config.success_threshold,
-                        encoder=encoder if method == "latent" else None,
-                    )
-                )
-    return specs
+    return [
+        config.run_spec(method, task_id, seed, encoder)
+        for task_id in task_ids(config.task_set, config.n_new)
+        for seed in range(config.seeds)
+        for method in config.methods
+    ]
 
 
 def run_benchmark(

@@ -20,11 +20,22 @@ from sb3_latent_bonus.serialization import atomic_write_text
 
 METHODS = tuple(METHOD_TABLE)
 #: algorithm -> the arguments a run gives it unless ``algo_kwargs`` says otherwise.
+#: TRPO is :class:`~sb3_latent_bonus.experiments.algorithms.FastTRPO`. The minibatches of
+#: TRPO's critic (1024) and of PPO (512) are larger than SB3's defaults (128, 64): with 32 envs x
+#: 64 steps a run costs about a third of what the settings before 0.2 cost (docs:
+#: "Experiments", *Throughput*, which also shows the validation-task learning curves).
 ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
-    "trpo": {"target_kl": 0.02, "n_critic_updates": 20, "learning_rate": 1e-3},
-    "ppo": {},
+    "trpo": {
+        "target_kl": 0.02,
+        "n_critic_updates": 20,
+        "learning_rate": 1e-3,
+        "batch_size": 1024,
+        "fisher_subsample": 5,
+    },
+    "ppo": {"batch_size": 512},
 }
 ALGOS = tuple(ALGO_DEFAULTS)
+VEC_ENVS = ("pusher", "dummy")
 RESULTS_FILE = "results.json"
 
 
@@ -37,7 +48,10 @@ class RunSpec:
     :param task_id: the new task.
     :param seed: the run's seed.
     :param total_steps: training budget in env steps.
-    :param n_envs: parallel envs (DummyVecEnv).
+    :param n_envs: parallel envs.
+    :param vec_env: ``"pusher"`` (:class:`~sb3_latent_bonus.envs.vector.PusherVecEnv`, N arenas
+        without N wrapper chains) or ``"dummy"`` (SB3's ``make_vec_env``); both give the same
+        steps, so the same run learns the same either way.
     :param n_steps: rollout length per env.
     :param beta: bonus weight or schedule dict (state-bonus methods).
     :param success_threshold: switch the bonus off once this fraction of the last 100 episodes
@@ -54,8 +68,9 @@ class RunSpec:
     task_id: int = NEW_TASK_ID_OFFSET
     seed: int = 0
     total_steps: int = 200_000
-    n_envs: int = 8
-    n_steps: int = 256
+    n_envs: int = 32
+    n_steps: int = 64
+    vec_env: str = "pusher"
     beta: float | dict[str, Any] = 0.1
     success_threshold: float | None = None
     encoder: str | None = None
@@ -68,6 +83,8 @@ class RunSpec:
         method = get_method(self.method)
         if self.algo not in ALGOS:
             raise ValueError(f"algo must be one of {ALGOS}, got {self.algo!r}")
+        if self.vec_env not in VEC_ENVS:
+            raise ValueError(f"vec_env must be one of {VEC_ENVS}, got {self.vec_env!r}")
         if method.needs_encoder and not self.encoder:
             raise ValueError(f"method {self.method!r} needs encoder=PATH (from train-encoder)")
         if self.total_steps < self.n_envs * self.n_steps:
@@ -131,12 +148,13 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     A folder that already holds results is not run again (resumable); its results are returned.
     """
     import torch
-    from sb3_contrib import TRPO
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.logger import configure
 
     from sb3_latent_bonus import ENV_ID
+    from sb3_latent_bonus.envs.vector import make_pusher_vec_env
+    from sb3_latent_bonus.experiments.algorithms import FastTRPO
     from sb3_latent_bonus.wrappers import VecLatentEntropyBonus
 
     out = Path(out_dir)
@@ -154,7 +172,10 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     torch.set_num_threads(1)
     t0 = time.perf_counter()
     env_kwargs = {"task_id": spec.task_id, **spec.env_kwargs}
-    venv: Any = make_vec_env(ENV_ID, n_envs=spec.n_envs, seed=spec.seed, env_kwargs=env_kwargs)
+    if spec.vec_env == "pusher":
+        venv: Any = make_pusher_vec_env(n_envs=spec.n_envs, seed=spec.seed, env_kwargs=env_kwargs)
+    else:
+        venv = make_vec_env(ENV_ID, n_envs=spec.n_envs, seed=spec.seed, env_kwargs=env_kwargs)
     layout = venv.get_attr("layout", [0])[0]
     setup = get_method(spec.method).apply(
         venv,
@@ -166,7 +187,7 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     )
     recorder = EpisodeRecorder()
     algo_kwargs = {**ALGO_DEFAULTS[spec.algo], **setup.algo_kwargs, **spec.algo_kwargs}
-    algo_class: Any = TRPO if spec.algo == "trpo" else PPO
+    algo_class: Any = FastTRPO if spec.algo == "trpo" else PPO
     model = algo_class("MlpPolicy", setup.venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
     model.set_logger(configure(str(out), ["csv"]))
     model.learn(spec.total_steps, callback=[recorder, *setup.callbacks])

@@ -247,3 +247,21 @@ def test_step_before_reset_raises() -> None:
 def test_bad_kwargs_name_the_parameter(kwargs: dict[str, Any], match: str) -> None:
     with pytest.raises(ValueError, match=match):
         ObjectPusherEnv(**kwargs)
+
+
+def test_stepping_the_c_space_directly_gives_pymunks_own_steps() -> None:
+    """The fast path calls cpSpaceStep itself; Space.step must give the very same trajectory,
+    wall contacts and their callbacks included (actions push towards a corner)."""
+    fast, slow = ObjectPusherEnv(task_id=3), ObjectPusherEnv(task_id=3)
+    rng = np.random.default_rng(0)
+    for episode in range(3):
+        a, _ = fast.reset(seed=episode)
+        b, _ = slow.reset(seed=episode)
+        slow._space_step = slow._space.step  # pymunk's public step
+        for _ in range(300):
+            action = np.clip(rng.normal(0.6, 0.5, 2), -1, 1).astype(np.float32)
+            a, ra, *_ = fast.step(action)
+            b, rb, *_ = slow.step(action)
+            np.testing.assert_array_equal(a, b)
+            assert ra == rb
+        assert fast._wall_contacts == slow._wall_contacts

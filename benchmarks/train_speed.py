@@ -1,0 +1,91 @@
+"""Training throughput: one run of the ``paper`` preset's settings next to one of the settings the
+presets had before version 0.2, for TRPO and for PPO, with the latent bonus on.
+
+    python benchmarks/train_speed.py [--steps 32768] [--rounds 3] [--encoder runs/encoder.pt]
+
+Both settings run the same code (``run_one``) on the same validation task and seed, interleaved
+``--rounds`` times in this one process; the figure is env steps per second, the median over the
+rounds, and the ratio of the two medians. Without ``--encoder`` it uses the paper grid's encoder
+committed in ``docs/results/paper-ppo``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+from sb3_latent_bonus.envs.tasks import validation_tasks
+from sb3_latent_bonus.experiments.benchmark import PRESETS
+from sb3_latent_bonus.experiments.run import RunSpec, run_one
+
+DEFAULT_ENCODER = Path(__file__).resolve().parent.parent / "docs" / "results" / "paper-ppo" / "encoder.pt"
+
+#: The per-run settings of every preset before version 0.2, written out: 8 DummyVecEnvs (SB3's
+#: make_vec_env) x 256 steps; TRPO with 20 critic updates in minibatches of 128 (sb3-contrib's
+#: default) at learning rate 1e-3 and target_kl 0.02; PPO with SB3's defaults (minibatch 64,
+#: 10 epochs).
+BEFORE = {
+    "trpo": {
+        "n_envs": 8,
+        "n_steps": 256,
+        "vec_env": "dummy",
+        "algo_kwargs": {"target_kl": 0.02, "n_critic_updates": 20, "learning_rate": 1e-3, "batch_size": 128},
+    },
+    "ppo": {"n_envs": 8, "n_steps": 256, "vec_env": "dummy", "algo_kwargs": {"batch_size": 64, "n_epochs": 10}},
+}
+
+
+def preset_spec(algo: str, steps: int, encoder: str) -> RunSpec:
+    """One run of the ``paper`` preset (``paper-ppo`` for PPO) on the first validation task."""
+    config = PRESETS["paper" if algo == "trpo" else "paper-ppo"]
+    return replace(config.run_spec("latent", validation_tasks(1)[0], 0, encoder), total_steps=steps)
+
+
+def before_spec(algo: str, steps: int, encoder: str) -> RunSpec:
+    """The same run with the settings of :data:`BEFORE`."""
+    return replace(preset_spec(algo, steps, encoder), **BEFORE[algo])
+
+
+def steps_per_second(spec: RunSpec) -> float:
+    """Env steps per second of one run (its own timer: env construction to the results)."""
+    with tempfile.TemporaryDirectory() as folder:
+        result = run_one(spec, folder)
+    return spec.total_steps / float(result["seconds"])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--steps", type=int, default=32_768, help="env steps per run (default: 32768)")
+    parser.add_argument("--rounds", type=int, default=3, help="interleaved repeats (default: 3)")
+    parser.add_argument("--encoder", default=str(DEFAULT_ENCODER), help="encoder file for the latent bonus")
+    parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    args = parser.parse_args()
+    out: dict[str, dict[str, float]] = {}
+    for algo in ("trpo", "ppo"):
+        specs = {
+            "before": before_spec(algo, args.steps, args.encoder),
+            "preset": preset_spec(algo, args.steps, args.encoder),
+        }
+        seen: dict[str, list[float]] = {name: [] for name in specs}
+        for r in range(args.rounds):
+            for name, spec in specs.items():
+                seen[name].append(steps_per_second(spec))
+                print(f"{algo} round {r + 1} {name:7s} {seen[name][-1]:8.0f} steps/s", flush=True)
+        medians = {name: statistics.median(v) for name, v in seen.items()}
+        out[algo] = {**medians, "ratio": medians["preset"] / medians["before"]}
+    print()
+    print(f"latent bonus, {args.steps:,} steps per run, median of {args.rounds} interleaved rounds")
+    print("| algorithm | before 0.2 (steps/s) | paper preset (steps/s) | ratio |")
+    print("|---|---|---|---|")
+    for algo, r in out.items():
+        print(f"| {algo.upper()} | {r['before']:,.0f} | {r['preset']:,.0f} | {r['ratio']:.2f}x |")
+    if args.json:
+        Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
