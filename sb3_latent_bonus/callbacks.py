@@ -56,6 +56,12 @@ def _by_model(wrappers: list[BonusWrapper]) -> list[tuple[BonusModel, list[Bonus
     return list(groups.values())
 
 
+def _share(part: float, rest: float) -> float:
+    """``part / (part + rest)``, 0 when both are 0."""
+    total = float(part) + float(rest)
+    return float(part) / total if total > 0 else 0.0
+
+
 def find_bonus_models(venv: VecEnv) -> list[BonusModel]:
     """The distinct bonus models of the bonus wrappers of ``venv`` (see
     :func:`find_bonus_wrappers`)."""
@@ -75,8 +81,12 @@ class VAERetrainCallback(BaseCallback):
     the rollout buffer's rewards and recomputes returns and advantages, then refits.
 
     Each rollout it logs ``bonus/mean``, ``bonus/std``, ``bonus/raw_mean`` (``-ELBO``),
-    ``bonus/beta``, ``bonus/normalizer_std``, ``vae/loss``, ``vae/n_latents``, the task
-    return ``bonus/extrinsic_ep_rew_mean`` and ``bonus/success_rate``. It also keeps
+    ``bonus/beta``, ``bonus/on``, ``bonus/normalizer_std``, ``vae/loss``, ``vae/n_latents``,
+    the task return ``bonus/extrinsic_ep_rew_mean`` and ``bonus/success_rate``; when it scores
+    the rollout itself, also ``bonus/reward_share`` and ``bonus/advantage_share``: the bonus's
+    share of the rollout's absolute rewards (against the rewards as SB3 stored them: task reward
+    plus its time-limit bootstrap) and of its absolute advantages (the advantages with the bonus
+    minus those without it, against those without it). It also keeps
     ``rollout/ep_rew_mean`` the task return when a Monitor sits outside the bonus wrapper.
 
     :param verbose: 1 prints each refit.
@@ -86,6 +96,7 @@ class VAERetrainCallback(BaseCallback):
         super().__init__(verbose)
         self.groups: list[tuple[BonusModel, list[BonusWrapper]]] = []
         self.deferred: list[VecLatentEntropyBonus] = []
+        self._shares: dict[int, dict[str, float]] = {}
 
     @property
     def bonus_models(self) -> list[BonusModel]:
@@ -133,8 +144,17 @@ class VAERetrainCallback(BaseCallback):
                 f"{buffer.buffer_size} x {buffer.n_envs}; was the env stepped outside collect_rollouts?"
             )
         weighted = wrapper.bonus_model.bonus(obs.reshape(steps * n_envs, -1))
-        buffer.rewards += weighted.reshape(steps, n_envs).astype(buffer.rewards.dtype)
+        bonus = weighted.reshape(steps, n_envs).astype(buffer.rewards.dtype)
+        task_rewards, task_advantages = np.abs(buffer.rewards).sum(), buffer.advantages.copy()
+        buffer.rewards += bonus
         buffer.compute_returns_and_advantage(last_values=self.locals["values"], dones=self.locals["dones"])
+        # How much of what the policy is pushed by comes from the bonus (1: all, 0: none).
+        self._shares[id(wrapper.bonus_model)] = {
+            "bonus/reward_share": _share(np.abs(bonus).sum(), task_rewards),
+            "bonus/advantage_share": _share(
+                np.abs(buffer.advantages - task_advantages).sum(), np.abs(task_advantages).sum()
+            ),
+        }
 
     def _on_rollout_end(self) -> None:
         for w in self.deferred:
@@ -142,7 +162,7 @@ class VAERetrainCallback(BaseCallback):
         for k, (model, wrappers) in enumerate(self.groups):
             prefix = "" if len(self.groups) == 1 else f"{k}/"
             result = model.fit()
-            values = model.pop_stats()
+            values = {**model.pop_stats(), **self._shares.pop(id(model), {})}
             for wrapper in wrappers:
                 values.update(wrapper.episodes.pop_stats())
             for key, value in values.items():

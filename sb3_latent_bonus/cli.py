@@ -144,31 +144,40 @@ def cmd_inspect_encoder(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    """Train one method on a new task and write its run folder (config, CSV log, model, results)."""
+    """Train one method on a new task and write its run folder (config, CSV log, model, results).
+
+    With --preset the run has exactly that preset's per-run settings (the run of its grid with
+    this method, task and seed); flags given explicitly override them."""
+    from dataclasses import replace
+
+    from sb3_latent_bonus.experiments.benchmark import PRESETS
     from sb3_latent_bonus.experiments.run import RunSpec, run_one
 
-    beta: float | dict[str, object] = args.beta
+    overrides: dict[str, Any] = {}
     if args.beta_schedule:
         try:
-            beta = json.loads(args.beta_schedule)
+            overrides["beta"] = json.loads(args.beta_schedule)
         except json.JSONDecodeError as exc:
             raise CLIError(
                 f'--beta-schedule must be a JSON object, e.g. \'{{"type": "linear", ...}}\': {exc}'
             ) from None
+    elif args.beta is not None:
+        overrides["beta"] = args.beta
+    for flag, key in (("steps", "total_steps"), ("success_threshold", "success_threshold"), ("algo", "algo")):
+        if getattr(args, flag) is not None:
+            overrides[key] = getattr(args, flag)
     if args.encoder and not Path(args.encoder).is_file():
         raise CLIError(f"--encoder: no such file: {args.encoder}")
-    spec = RunSpec(
-        method=args.method,
-        algo=args.algo,
-        task_id=args.task if args.task is not None else task_split(0, 1).new[0],
-        seed=args.seed,
-        total_steps=args.steps,
-        beta=beta,
-        success_threshold=args.success_threshold,
-        encoder=args.encoder,
-    )
+    task = args.task if args.task is not None else task_split(0, 1).new[0]
+    if args.preset:
+        config = PRESETS[args.preset]
+        if "algo" in overrides:
+            config = replace(config, algo=overrides.pop("algo"))
+        spec = replace(config.run_spec(args.method, task, args.seed, args.encoder), **overrides)
+    else:
+        spec = RunSpec(method=args.method, task_id=task, seed=args.seed, encoder=args.encoder, **overrides)
     out = Path(args.out) / spec.run_id
-    print(f"training {spec.run_id} for {spec.total_steps} steps into {out}")
+    print(f"training {spec.run_id} for {spec.total_steps:,} steps into {out}")
     results = run_one(spec, out)
     first = results["steps_to_first_success"]
     print(
@@ -341,15 +350,28 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument(
         "--method", choices=METHODS, required=True, help="latent (ours), oracle, full, action_entropy, none"
     )
-    tr.add_argument("--algo", choices=ALGOS, default="trpo", help="trpo (default, the paper's) or ppo")
+    tr.add_argument(
+        "--preset",
+        choices=list(PRESETS),
+        default=None,
+        help="use the per-run settings of this benchmark preset (its grid's run for --method, --task, --seed)",
+    )
+    tr.add_argument("--algo", choices=ALGOS, default=None, help="trpo (default, the paper's) or ppo")
     tr.add_argument("--encoder", default=None, help="encoder file, for --method latent")
     tr.add_argument("--task", type=int, default=None, help="new-task id (default: the first new task)")
-    tr.add_argument("--steps", type=_positive_int, default=200_000, help="training steps (default: 200000)")
-    tr.add_argument("--beta", type=float, default=0.1, help="bonus weight (default: 0.1)")
+    tr.add_argument(
+        "--steps", type=_positive_int, default=None, help="training steps (default: 200000, or the preset's)"
+    )
+    tr.add_argument("--beta", type=float, default=None, help="bonus weight (default: 0.1, or the preset's)")
     tr.add_argument(
         "--beta-schedule", default=None, help='JSON schedule, e.g. {"type": "linear", "beta": 0.1, "iterations": 100}'
     )
-    tr.add_argument("--success-threshold", type=float, default=None, help="switch the bonus off at this success rate")
+    tr.add_argument(
+        "--success-threshold",
+        type=float,
+        default=None,
+        help="switch the bonus off at this success rate (default: never, or the preset's)",
+    )
     tr.add_argument("--out", default="runs/train", help="parent folder of the run folder (default: runs/train)")
     tr.add_argument("--seed", type=int, default=0, help="run seed (default: 0)")
     tr.set_defaults(func=cmd_train)

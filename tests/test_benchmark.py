@@ -87,7 +87,7 @@ def test_report_aggregates_complete_tasks_only_and_refuses_other_settings(
     with pytest.raises(ValueError, match=r"other settings .* use another --out"):
         run_benchmark(grown, tmp_path, n_jobs=1, progress=lambda _: None)
     assert main(["benchmark", "--out", str(tmp_path), "--report-only"]) == 0
-    assert "TRPO, 1 new task x 1 seed, 256 steps per run;" in capsys.readouterr().out
+    assert "TRPO, 1 new task x 1 seed, 256 steps per run (2 envs x 64 steps);" in capsys.readouterr().out
     assert main(["benchmark", "--out", str(tmp_path / "nothing"), "--report-only"]) == 2
     assert "is " in capsys.readouterr().err
 
@@ -139,3 +139,33 @@ def test_aggregate_on_a_hand_computed_table() -> None:
     assert summary["per_task_mean_final_success"] == {"7": {"latent": pytest.approx(0.375), "none": 0.025}}
     assert "| 7 | 0.375 | 0.025 |" in markdown_table(summary)
     assert "| none | 0.000 [" in markdown_table(summary) and "inf (method 0)" in markdown_table(summary)
+
+
+def test_a_grid_on_local_ray_matches_the_process_pool(tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    config = replace(TINY, methods=["oracle", "none"], seeds=2, total_steps=512, algo="ppo", task_set="validation")
+    keys = ("run_id", "final_success", "final_return", "steps_to_first_success", "n_episodes", "curve")
+    results = {}
+    for backend in ("process", "ray"):
+        run_benchmark(config, tmp_path / backend, n_jobs=2, progress=lambda _: None, backend=backend)
+        runs = sorted((tmp_path / backend / "runs").glob("*/results.json"))
+        results[backend] = [{k: json.loads(p.read_text())[k] for k in keys} for p in runs]
+    assert len(results["ray"]) == 4 and results["ray"] == results["process"]
+    assert {r["run_id"] for r in results["ray"]} == {
+        f"ppo-{m}-task2000000-seed{s}" for m in ("oracle", "none") for s in (0, 1)
+    }
+
+
+def test_unknown_backend_is_refused_before_any_work(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="backend must be one of"):
+        run_benchmark(TINY, tmp_path, backend="slurm")
+    assert not (tmp_path / "config.json").exists()
+
+
+def test_validation_grids_use_validation_task_ids() -> None:
+    from sb3_latent_bonus.experiments.benchmark import run_specs
+
+    specs = run_specs(replace(TINY, methods=["none"], n_new=2, seeds=1, task_set="validation"), None)
+    assert [s.task_id for s in specs] == [2_000_000, 2_000_001]
+    with pytest.raises(ValueError, match="task_set must be one of"):
+        replace(TINY, task_set="test")

@@ -173,3 +173,43 @@ def test_action_entropy_bonus_reaches_the_buffer(algo_cls: type, kwargs: dict) -
     for before, after, log_probs in seen:
         np.testing.assert_allclose(after, before - beta * log_probs, rtol=1e-6)
     np.testing.assert_allclose(algo.rollout_buffer.rewards[-1], seen[-1][1], rtol=1e-6)
+
+
+def test_the_bonus_share_of_rewards_and_advantages_is_logged() -> None:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import configure
+
+    from sb3_latent_bonus.callbacks import _share
+
+    assert (_share(1.0, 3.0), _share(0.0, 0.0), _share(2.0, 0.0)) == (0.25, 0.0, 1.0)
+    venv = VecLatentEntropyBonus(DummyVecEnv([lambda: CounterEnv(length=5)] * 2), beta=0.5)
+    algo = PPO("MlpPolicy", venv, n_steps=10, batch_size=20, n_epochs=1, seed=0, device="cpu")
+    algo.set_logger(configure(None, []))
+    given: list[np.ndarray] = []
+    stored: list[np.ndarray] = []  # the buffer's rewards before the bonus: task reward + time-limit bootstrap
+    original_bonus = venv.bonus_model.bonus
+
+    def spy(obs: np.ndarray) -> np.ndarray:
+        out = original_bonus(obs)
+        given.append(out)
+        stored.append(algo.rollout_buffer.rewards.copy())
+        return out
+
+    venv.bonus_model.bonus = spy  # type: ignore[method-assign]
+    logged: list[tuple[float, float]] = []
+    record = algo.logger.record
+
+    def keep(key: str, value: object, exclude: object = None) -> None:
+        if key == "bonus/reward_share":
+            logged.append((float(value), 0.0))  # type: ignore[arg-type]
+        elif key == "bonus/advantage_share":
+            logged[-1] = (logged[-1][0], float(value))  # type: ignore[arg-type]
+        record(key, value, exclude)  # type: ignore[arg-type]
+
+    algo.logger.record = keep  # type: ignore[method-assign]
+    algo.learn(40, callback=VAERetrainCallback())
+    assert len(logged) == 2 and logged[0] == (0.0, 0.0)  # no VAE before the first refit: no bonus
+    bonus, rest = np.abs(given[1]).sum(), np.abs(stored[1]).sum()
+    assert rest > 4.0  # 4 task rewards (t=3 twice per env) plus SB3's bootstrap at the 4 truncations
+    assert logged[1][0] == pytest.approx(bonus / (bonus + rest), rel=1e-5)
+    assert 0.0 < logged[1][1] < 1.0

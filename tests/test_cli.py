@@ -120,3 +120,17 @@ def test_inspect_with_named_factors_and_new_task_logs_without_reward(
     report = json.loads(capsys.readouterr().out)
     assert set(report["factors"]) == {"o_0", "pusher"}
     assert report["n_new_tasks"] == 1
+
+
+def test_train_with_a_preset_runs_exactly_that_presets_run(tmp_path: Path) -> None:
+    from dataclasses import asdict
+
+    from sb3_latent_bonus.experiments.benchmark import PRESETS
+
+    args = ["train", "--preset", "paper-ppo", "--method", "oracle", "--task", "2000001", "--seed", "3"]
+    assert main([*args, "--steps", "2048", "--out", str(tmp_path)]) == 0
+    config = json.loads((tmp_path / "ppo-oracle-task2000001-seed3" / "config.json").read_text())
+    expected = asdict(PRESETS["paper-ppo"].run_spec("oracle", 2_000_001, 3))
+    expected["total_steps"] = 2048
+    assert config == json.loads(json.dumps(expected))
+    assert config["success_threshold"] == 0.1 and config["n_envs"] == 32

@@ -334,9 +334,9 @@ def _ratio_text(method: str, summary: dict[str, Any]) -> str:
     return "both 0" if summary["methods"]["latent"]["final_success"]["iqm"] == 0 else "inf (method 0)"
 
 
-def _grid_text(tasks: int, seeds: int) -> str:
+def _grid_text(tasks: int, seeds: int, task_set: str = "new") -> str:
     """``"10 new tasks x 5 seeds"``, singular where a count is 1."""
-    return f"{tasks} new task{'s' * (tasks != 1)} x {seeds} seed{'s' * (seeds != 1)}"
+    return f"{tasks} {task_set} task{'s' * (tasks != 1)} x {seeds} seed{'s' * (seeds != 1)}"
 
 
 def markdown_table(summary: dict[str, Any]) -> str:
@@ -344,8 +344,10 @@ def markdown_table(summary: dict[str, Any]) -> str:
     c = summary["config"]
     tasks = summary.get("tasks_done", c["n_new"])
     partial = f" (partial: {tasks} of {c['n_new']} tasks complete)" if tasks < c["n_new"] else ""
+    vec = f"{c.get('n_envs', 8)} envs x {c.get('n_steps', 256)} steps"
     lines = [
-        f"{c['algo'].upper()}, {_grid_text(tasks, c['seeds'])}, {c['total_steps']:,} steps per run{partial}; "
+        f"{c['algo'].upper()}, {_grid_text(tasks, c['seeds'], c.get('task_set', 'new'))}, "
+        f"{c['total_steps']:,} steps per run ({vec}){partial}; "
         "IQM [95% stratified-bootstrap CI]",
         "",
         "| method | final success | mean final success | final return | steps to first success "
@@ -406,7 +408,8 @@ def plot_curves(results: list[dict[str, Any]], config: BenchmarkConfig, path: st
         ax.set_xlabel("env steps")
         ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
         ax.legend(fontsize=8)
-    fig.suptitle(f"{config.algo.upper()}: {_grid_text(config.n_new, config.seeds)} (mean, 95% bootstrap band)")
+    grid = _grid_text(config.n_new, config.seeds, config.task_set)
+    fig.suptitle(f"{config.algo.upper()}: {grid} (mean, 95% bootstrap band)")
     return save_figure(fig, path)
 
 

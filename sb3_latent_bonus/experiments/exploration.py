@@ -32,23 +32,24 @@ def train_explorer(
     encoder: str | None = None,
     beta: float = 1.0,
     seed: int = 0,
-    n_envs: int = 8,
-    n_steps: int = 256,
+    n_envs: int = 32,
+    n_steps: int = 64,
 ) -> Any:
-    """Train TRPO on the bonus alone for one feature map; returns the model."""
+    """Train TRPO (the runs' :class:`~sb3_latent_bonus.experiments.algorithms.FastTRPO` with
+    their defaults) on the bonus alone for one feature map; returns the model."""
     import torch
-    from sb3_contrib import TRPO
-    from stable_baselines3.common.env_util import make_vec_env
 
-    from sb3_latent_bonus import ENV_ID
+    from sb3_latent_bonus.envs.vector import make_pusher_vec_env
+    from sb3_latent_bonus.experiments.algorithms import FastTRPO
+    from sb3_latent_bonus.experiments.run import ALGO_DEFAULTS
 
     row = get_method(method)
     if not row.state_bonus:
         raise ValueError(f"method must be a state-bonus method, one of {sorted(FEATURES)}, got {method!r}")
     torch.set_num_threads(1)
-    venv = make_vec_env(ENV_ID, n_envs=n_envs, seed=seed, env_kwargs={"task_id": task_id})
+    venv = make_pusher_vec_env(n_envs=n_envs, seed=seed, env_kwargs={"task_id": task_id})
     setup = row.apply(venv, venv.get_attr("layout", [0])[0], encoder=encoder, beta=beta, pure_exploration=True)
-    model = TRPO("MlpPolicy", setup.venv, n_steps=n_steps, seed=seed, device="cpu", target_kl=0.02)
+    model = FastTRPO("MlpPolicy", setup.venv, n_steps=n_steps, seed=seed, device="cpu", **ALGO_DEFAULTS["trpo"])
     model.learn(total_steps, callback=setup.callbacks)
     return model
 

@@ -1,0 +1,49 @@
+from __future__ import annotations
+
+import pytest
+import torch
+from sb3_contrib import TRPO
+from stable_baselines3.common.env_util import make_vec_env
+
+import sb3_latent_bonus as slb
+from sb3_latent_bonus.experiments.algorithms import FastTRPO
+
+
+def _venv() -> object:
+    return make_vec_env(slb.ENV_ID, n_envs=4, seed=0, env_kwargs={"task_id": 2_000_000})
+
+
+def _trained(cls: type, **kwargs: object) -> dict[str, torch.Tensor]:
+    model = cls("MlpPolicy", _venv(), n_steps=64, batch_size=128, seed=0, device="cpu", **kwargs)
+    model.learn(512)
+    return {k: v.clone() for k, v in model.policy.state_dict().items()}
+
+
+def test_without_subsampling_the_update_is_sb3_contribs() -> None:
+    theirs = _trained(TRPO)
+    ours = _trained(FastTRPO, fisher_subsample=1)
+    for name, value in theirs.items():
+        torch.testing.assert_close(ours[name], value, rtol=1e-4, atol=1e-5, msg=name)
+
+
+def test_subsampled_fisher_products_change_the_step_but_keep_the_kl_bound() -> None:
+    import copy
+
+    from stable_baselines3.common.distributions import kl_divergence
+
+    model = FastTRPO("MlpPolicy", _venv(), n_steps=64, batch_size=128, seed=0, device="cpu", target_kl=0.01)
+    before = copy.deepcopy(model.policy)
+    model.learn(256)  # one rollout of 4 x 64, one update
+    obs = model.rollout_buffer.to_torch(model.rollout_buffer.observations)  # flattened by train()
+    with torch.no_grad():
+        old = copy.copy(before.get_distribution(obs))
+        kl = float(kl_divergence(model.policy.get_distribution(obs), old).mean())
+    assert 0.0 < kl < 0.01  # it moved, within the bound the line search checks on the whole batch
+    full = _trained(FastTRPO, fisher_subsample=1)["action_net.weight"]
+    assert not torch.allclose(_trained(FastTRPO, fisher_subsample=5)["action_net.weight"], full)
+
+
+@pytest.mark.parametrize("bad", [0, -2, 1.5, True])
+def test_bad_fisher_subsample_is_refused(bad: object) -> None:
+    with pytest.raises(ValueError, match="fisher_subsample must be an int >= 1"):
+        FastTRPO("MlpPolicy", _venv(), fisher_subsample=bad)  # type: ignore[arg-type]
