@@ -3,7 +3,8 @@
 :func:`run_jobs` is the one seam: it calls ``fn(*args)`` for every job on the chosen backend
 (:data:`BACKENDS`), hands each result to ``on_result`` in the calling process as soon as that job
 finishes, and returns the results in job order. ``"process"`` needs nothing beyond the standard
-library (its workers are spawned, fresh interpreters); ``"ray"`` needs Ray (``pip install "sb3-latent-bonus[ray]"``).
+library (its workers are forked on Linux, or spawned as fresh interpreters once Ray has been
+imported in the process); ``"ray"`` needs Ray (``pip install "sb3-latent-bonus[ray]"``).
 
 To run a benchmark grid on a Ray cluster, install this package (same version, same Python, with
 ``[ray]``) on every machine; recent Ray (2.61) requires a shared token by default, so run ``ray
@@ -119,9 +120,11 @@ def _run_processes(
             if on_result is not None:
                 on_result(result)
         return [results[i] for i in range(len(jobs))]
-    # Fresh interpreters, not forks: a fork copies torch's and Ray's threads and handlers, and
-    # a forked worker of a process that had started Ray was seen to die abruptly.
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    # A forked worker of a process that had imported and started Ray was seen to die abruptly
+    # (Ray's threads and signal handlers do not survive a fork): spawn fresh interpreters then.
+    # Otherwise the platform's default start method, so scripts need no main guard on Linux.
+    context = multiprocessing.get_context("spawn") if "ray" in sys.modules else None
+    with ProcessPoolExecutor(workers, mp_context=context) as pool:
         futures: dict[Future[R], int] = {pool.submit(fn, *args): i for i, args in enumerate(jobs)}
         try:
             for future in as_completed(futures):

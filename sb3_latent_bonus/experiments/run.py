@@ -21,15 +21,15 @@ from sb3_latent_bonus.serialization import atomic_write_text
 METHODS = tuple(METHOD_TABLE)
 #: algorithm -> the arguments a run gives it unless ``algo_kwargs`` says otherwise.
 #: TRPO is :class:`~sb3_latent_bonus.experiments.algorithms.FastTRPO`. The minibatches of
-#: TRPO's critic (1024) and of PPO (512) are larger than SB3's defaults (128, 64): with 32 envs x
-#: 64 steps a run costs about a third of what the settings before 0.2 cost (docs:
-#: "Experiments", *Throughput*, which also shows the validation-task learning curves).
+#: TRPO's critic and of PPO (512) are larger than SB3's defaults (128, 64); with 16 envs x 128
+#: steps (docs: "Experiments", *Throughput*: the speed, and the validation-task learning curves
+#: these were chosen on).
 ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
     "trpo": {
         "target_kl": 0.02,
         "n_critic_updates": 20,
         "learning_rate": 1e-3,
-        "batch_size": 1024,
+        "batch_size": 512,
         "fisher_subsample": 5,
     },
     "ppo": {"batch_size": 512},
@@ -68,8 +68,8 @@ class RunSpec:
     task_id: int = NEW_TASK_ID_OFFSET
     seed: int = 0
     total_steps: int = 200_000
-    n_envs: int = 32
-    n_steps: int = 64
+    n_envs: int = 16
+    n_steps: int = 128
     vec_env: str = "pusher"
     beta: float | dict[str, Any] = 0.1
     success_threshold: float | None = None
