@@ -1,17 +1,21 @@
-"""Does the faster run learn as well? Learning curves of the validation grids, before vs now.
+"""Does the faster run learn as well? Learning curves of runs under different per-run settings.
 
-    python benchmarks/throughput_validation.py [--root runs/validation] [--png docs/_static/throughput_validation.png]
+    python benchmarks/throughput_validation.py --png docs/_static/throughput_validation_trpo.png \\
+        --title "TRPO, latent, validation task 2,000,001" \\
+        --curve "before 0.2=runs/validation/trpo-before/runs/trpo-latent-task2000001-*,runs/ablate/before/*" \\
+        --curve "now=runs/ablate/8x256-bs512/*"
 
-Reads the four grids run with ``examples/validation/*.yaml`` (``trpo-now``, ``trpo-before``,
-``ppo-now``, ``ppo-before`` under ``--root``: the same validation tasks, seeds and methods, only
-the per-run settings differ) and draws, per algorithm, the success-rate and return curves of
-both settings (mean over every run of the grid, 95% bootstrap band); prints a markdown table of
-final success, the fraction of runs that ever succeeded and the steps to the first success.
+Each ``--curve LABEL=GLOB[,GLOB...]`` names run folders (each holding a ``results.json`` written
+by ``run_one``); the figure shows, per curve, the success-rate and return curves (mean over its
+runs, 95% bootstrap band), and the script prints a markdown table of each curve's final success
+(mean and per run), the fraction of runs that ever succeeded and the median steps to the first
+success. Compare curves only on the same tasks and seeds.
 """
 
 from __future__ import annotations
 
 import argparse
+import glob
 import json
 import warnings
 from pathlib import Path
@@ -21,13 +25,11 @@ import numpy as np
 
 from sb3_latent_bonus.plotting import pyplot, save_figure
 
-GRIDS = {"trpo": ("trpo-before", "trpo-now"), "ppo": ("ppo-before", "ppo-now")}
-LABELS = {"before": "settings before 0.2", "now": "preset settings now"}
 
-
-def load_runs(folder: Path) -> list[dict[str, Any]]:
-    """Every finished run of a benchmark folder."""
-    return [json.loads(p.read_text()) for p in sorted((folder / "runs").glob("*/results.json"))]
+def load_runs(patterns: list[str]) -> list[dict[str, Any]]:
+    """The ``results.json`` of every run folder matching one of ``patterns``."""
+    files = sorted({f for p in patterns for f in glob.glob(str(Path(p) / "results.json"))})
+    return [json.loads(Path(f).read_text()) for f in files]
 
 
 def band(curves: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -40,56 +42,58 @@ def band(curves: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.n
     return mean, low, high
 
 
-def summary(runs: list[dict[str, Any]]) -> dict[str, float]:
-    """Mean final success, ever-succeeded fraction, median steps to first success (budget if never)."""
+def summary(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Final success (mean, per run by seed), ever-succeeded fraction, median steps to first success."""
     budget = runs[0]["spec"]["total_steps"]
     first = [r["steps_to_first_success"] if r["steps_to_first_success"] is not None else budget for r in runs]
+    by_seed = sorted(runs, key=lambda r: (r["spec"]["task_id"], r["spec"]["seed"]))
     return {
         "runs": len(runs),
         "mean_final_success": float(np.mean([r["final_success"] for r in runs])),
+        "per_run": [round(float(r["final_success"]), 2) for r in by_seed],
         "ever_succeeded": float(np.mean([r["steps_to_first_success"] is not None for r in runs])),
         "median_steps_to_first_success": float(np.median(first)),
-        "mean_seconds": float(np.mean([r["seconds"] for r in runs])),
     }
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--root", default="runs/validation", help="folder holding the four grids")
-    parser.add_argument("--png", default="docs/_static/throughput_validation.png", help="figure path")
+    parser.add_argument("--curve", action="append", required=True, help="LABEL=GLOB[,GLOB...] of run folders")
+    parser.add_argument("--title", default="", help="figure title")
+    parser.add_argument("--png", required=True, help="figure path")
     args = parser.parse_args()
-    root = Path(args.root)
     plt = pyplot()
-    fig, axes = plt.subplots(2, 2, figsize=(10, 6.4), dpi=120, squeeze=False)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), dpi=120)
     rng = np.random.default_rng(0)
     rows = []
-    for row, (algo, (before, now)) in enumerate(GRIDS.items()):
-        for name, folder in (("before", before), ("now", now)):
-            runs = load_runs(root / folder)
-            if not runs:
-                continue
-            rows.append((algo, name, summary(runs)))
-            steps = np.array(runs[0]["curve"]["steps"])
-            for col, key in enumerate(("success", "return")):
-                y = np.array([[np.nan if v is None else v for v in r["curve"][key]] for r in runs], dtype=float)
-                mean, low, high = band(y, rng)
-                ax = axes[row][col]
-                (line,) = ax.plot(steps / 1000, mean, label=f"{LABELS[name]} ({len(runs)} runs)")
-                ax.fill_between(steps / 1000, low, high, color=line.get_color(), alpha=0.2)
-                ax.set_title(f"{algo.upper()}: {'success rate' if key == 'success' else 'task return per episode'}")
-                ax.set_xlabel("env steps (thousands)")
-                ax.legend(fontsize=7)
-    fig.suptitle("validation tasks 2,000,000-2,000,003 x 3 seeds, latent and oracle bonus (mean, 95% bootstrap band)")
+    for text in args.curve:
+        label, _, patterns = text.partition("=")
+        runs = load_runs(patterns.split(","))
+        if not runs:
+            raise SystemExit(f"--curve {label}: no run folder with results.json matches {patterns}")
+        rows.append((label, summary(runs)))
+        steps = np.array(runs[0]["curve"]["steps"]) / 1000
+        for ax, key in zip(axes, ("success", "return")):
+            y = np.array([[np.nan if v is None else v for v in r["curve"][key]] for r in runs], dtype=float)
+            mean, low, high = band(y, rng)
+            (line,) = ax.plot(steps, mean, label=f"{label} ({len(runs)} runs)")
+            ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.15)
+    axes[0].set_ylabel("success rate (episodes with reward)")
+    axes[1].set_ylabel("task return per episode")
+    for ax in axes:
+        ax.set_xlabel("env steps (thousands)")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{args.title} (mean, 95% bootstrap band)", fontsize=10)
     png = save_figure(fig, args.png)
-    print(
-        "| algorithm | settings | runs | mean final success | ever succeeded | median steps to first success "
-        "| mean s per run |"
-    )
-    print("|---|---|---|---|---|---|---|")
-    for algo, name, s in rows:
+    header = ["settings", "runs", "mean final success", "final success per run", "ever succeeded"]
+    header.append("median steps to first success")
+    print("| " + " | ".join(header) + " |")
+    print("|---|---|---|---|---|---|")
+    for label, s in rows:
+        per_run = " ".join(f"{v:.2f}" for v in s["per_run"])
         print(
-            f"| {algo.upper()} | {LABELS[name]} | {s['runs']} | {s['mean_final_success']:.3f} | "
-            f"{s['ever_succeeded']:.0%} | {s['median_steps_to_first_success']:,.0f} | {s['mean_seconds']:.0f} |"
+            f"| {label} | {s['runs']} | {s['mean_final_success']:.2f} | {per_run} | {s['ever_succeeded']:.0%} "
+            f"| {s['median_steps_to_first_success']:,.0f} |"
         )
     print(f"figure: {png}")
 

@@ -1,11 +1,14 @@
 """Training throughput: one run of the ``paper`` preset's settings next to one of the settings the
-presets had before version 0.2, for TRPO and for PPO, with the latent bonus on.
+presets had before version 0.2 and one of the opt-in faster settings
+(:data:`~sb3_latent_bonus.experiments.run.FAST_SETTINGS`), for TRPO and for PPO, with the latent
+bonus on.
 
-    python benchmarks/train_speed.py [--steps 32768] [--rounds 3] [--encoder runs/encoder.pt]
+    python benchmarks/train_speed.py [--steps 163840] [--rounds 2] [--encoder runs/encoder.pt]
 
-Both settings run the same code (``run_one``) on the same validation task and seed, interleaved
-``--rounds`` times in this one process; the figure is env steps per second, the median over the
-rounds, and the ratio of the two medians. Without ``--encoder`` it uses the paper grid's encoder
+All settings run the same code (``run_one``) on the same validation task and seed, interleaved
+``--rounds`` times in this one process; the figure is env steps per second (a run's own timer,
+from building its env to its results), the median over the rounds, and its ratio to the
+settings before 0.2. Without ``--encoder`` it uses the paper grid's encoder
 committed in ``docs/results/paper-ppo``.
 """
 
@@ -20,7 +23,7 @@ from pathlib import Path
 
 from sb3_latent_bonus.envs.tasks import validation_tasks
 from sb3_latent_bonus.experiments.benchmark import PRESETS
-from sb3_latent_bonus.experiments.run import RunSpec, run_one
+from sb3_latent_bonus.experiments.run import FAST_SETTINGS, RunSpec, run_one
 
 DEFAULT_ENCODER = Path(__file__).resolve().parent.parent / "docs" / "results" / "paper-ppo" / "encoder.pt"
 
@@ -50,6 +53,13 @@ def before_spec(algo: str, steps: int, encoder: str) -> RunSpec:
     return replace(preset_spec(algo, steps, encoder), **BEFORE[algo])
 
 
+def fast_spec(algo: str, steps: int, encoder: str) -> RunSpec:
+    """The same run with the opt-in faster settings."""
+    spec = preset_spec(algo, steps, encoder)
+    fast = FAST_SETTINGS[algo]
+    return replace(spec, **{**fast, "algo_kwargs": {**spec.algo_kwargs, **fast["algo_kwargs"]}})
+
+
 def steps_per_second(spec: RunSpec) -> float:
     """Env steps per second of one run (its own timer: env construction to the results)."""
     with tempfile.TemporaryDirectory() as folder:
@@ -59,8 +69,8 @@ def steps_per_second(spec: RunSpec) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--steps", type=int, default=32_768, help="env steps per run (default: 32768)")
-    parser.add_argument("--rounds", type=int, default=3, help="interleaved repeats (default: 3)")
+    parser.add_argument("--steps", type=int, default=163_840, help="env steps per run (default: a paper run's 163840)")
+    parser.add_argument("--rounds", type=int, default=2, help="interleaved repeats (default: 2)")
     parser.add_argument("--encoder", default=str(DEFAULT_ENCODER), help="encoder file for the latent bonus")
     parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
     args = parser.parse_args()
@@ -76,13 +86,20 @@ def main() -> None:
                 seen[name].append(steps_per_second(spec))
                 print(f"{algo} round {r + 1} {name:7s} {seen[name][-1]:8.0f} steps/s", flush=True)
         medians = {name: statistics.median(v) for name, v in seen.items()}
-        out[algo] = {**medians, "ratio": medians["preset"] / medians["before"]}
+        out[algo] = {
+            **medians,
+            "preset_ratio": medians["preset"] / medians["before"],
+            "fast_ratio": medians["fast"] / medians["before"],
+        }
     print()
-    print(f"latent bonus, {args.steps:,} steps per run, median of {args.rounds} interleaved rounds")
-    print("| algorithm | before 0.2 (steps/s) | paper preset (steps/s) | ratio |")
-    print("|---|---|---|---|")
+    print(f"latent bonus, {args.steps:,} steps per run, median of {args.rounds} interleaved rounds (steps/s)")
+    print("| algorithm | before 0.2 | paper preset now | ratio | opt-in fast settings | ratio |")
+    print("|---|---|---|---|---|---|")
     for algo, r in out.items():
-        print(f"| {algo.upper()} | {r['before']:,.0f} | {r['preset']:,.0f} | {r['ratio']:.2f}x |")
+        print(
+            f"| {algo.upper()} | {r['before']:,.0f} | {r['preset']:,.0f} | {r['preset_ratio']:.2f}x "
+            f"| {r['fast']:,.0f} | {r['fast_ratio']:.2f}x |"
+        )
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
 

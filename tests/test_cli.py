@@ -41,7 +41,7 @@ def test_collect_train_inspect_pipeline(tmp_path: Path, capsys: pytest.CaptureFi
     assert main(args) == 0
     assert "final success" in capsys.readouterr().out
     results = json.loads((tmp_path / "train" / "trpo-latent-task1000000-seed0" / "results.json").read_text())
-    assert results["n_episodes"] == 32 and results["spec"]["encoder"] == str(enc)  # 16 envs x 256 steps
+    assert results["n_episodes"] == 40 and results["spec"]["encoder"] == str(enc)  # 8 envs x 512 steps
 
 
 def test_missing_input_is_one_line_not_a_traceback(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -133,4 +133,4 @@ def test_train_with_a_preset_runs_exactly_that_presets_run(tmp_path: Path) -> No
     expected = asdict(PRESETS["paper-ppo"].run_spec("oracle", 2_000_001, 3))
     expected["total_steps"] = 2048
     assert config == json.loads(json.dumps(expected))
-    assert config["success_threshold"] == 0.1 and config["n_envs"] == 16
+    assert config["success_threshold"] == 0.1 and config["n_envs"] == 8

@@ -70,8 +70,8 @@ class BenchmarkConfig:
     total_steps: int = 61_440
     beta: float | dict[str, Any] = 0.1
     success_threshold: float | None = None
-    n_envs: int = 16
-    n_steps: int = 128
+    n_envs: int = 8
+    n_steps: int = 256
     vec_env: str = "pusher"
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
     task_set: str = "new"
@@ -120,7 +120,7 @@ _PAPER = BenchmarkConfig(
     encoder_epochs=60,
     n_new=10,
     seeds=5,
-    total_steps=163_840,  # 80 rollouts of 16 x 128 (see the experiments page for the wall time)
+    total_steps=163_840,  # 80 rollouts of 8 x 256 (see the experiments page for the wall time)
     success_threshold=0.1,  # bonus off once 10% of episodes succeed, as in the runs that solved tasks
 )
 PRESETS: dict[str, BenchmarkConfig] = {

@@ -32,8 +32,8 @@ def train_explorer(
     encoder: str | None = None,
     beta: float = 1.0,
     seed: int = 0,
-    n_envs: int = 16,
-    n_steps: int = 128,
+    n_envs: int = 8,
+    n_steps: int = 256,
 ) -> Any:
     """Train TRPO (the runs' :class:`~sb3_latent_bonus.experiments.algorithms.FastTRPO` with
     their defaults) on the bonus alone for one feature map; returns the model."""

@@ -20,19 +20,26 @@ from sb3_latent_bonus.serialization import atomic_write_text
 
 METHODS = tuple(METHOD_TABLE)
 #: algorithm -> the arguments a run gives it unless ``algo_kwargs`` says otherwise.
-#: TRPO is :class:`~sb3_latent_bonus.experiments.algorithms.FastTRPO`. The minibatches of
-#: TRPO's critic and of PPO (512) are larger than SB3's defaults (128, 64); with 16 envs x 128
-#: steps (docs: "Experiments", *Throughput*: the speed, and the validation-task learning curves
-#: these were chosen on).
+#: TRPO is :class:`~sb3_latent_bonus.experiments.algorithms.FastTRPO` with sb3-contrib's update
+#: (``fisher_subsample=1``) and the critic settings the presets always had; PPO is SB3's with its
+#: defaults. Larger minibatches, subsampled Fisher products and shorter rollouts make a run
+#: cheaper still but did not learn as well on the validation tasks (docs: "Experiments",
+#: *Throughput*), so they are opt-in (:data:`FAST_SETTINGS`).
 ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
     "trpo": {
         "target_kl": 0.02,
         "n_critic_updates": 20,
         "learning_rate": 1e-3,
-        "batch_size": 512,
-        "fisher_subsample": 5,
+        "batch_size": 128,
+        "fisher_subsample": 1,
     },
-    "ppo": {"batch_size": 512},
+    "ppo": {},
+}
+#: The faster per-run settings measured in the docs, for a config file or ``dataclasses.replace``
+#: of a :class:`RunSpec`: 16 envs x 128 steps, minibatches of 512, Fisher products on every 5th sample.
+FAST_SETTINGS: dict[str, dict[str, Any]] = {
+    "trpo": {"n_envs": 16, "n_steps": 128, "algo_kwargs": {"batch_size": 512, "fisher_subsample": 5}},
+    "ppo": {"n_envs": 16, "n_steps": 128, "algo_kwargs": {"batch_size": 512}},
 }
 ALGOS = tuple(ALGO_DEFAULTS)
 VEC_ENVS = ("pusher", "dummy")
@@ -68,8 +75,8 @@ class RunSpec:
     task_id: int = NEW_TASK_ID_OFFSET
     seed: int = 0
     total_steps: int = 200_000
-    n_envs: int = 16
-    n_steps: int = 128
+    n_envs: int = 8
+    n_steps: int = 256
     vec_env: str = "pusher"
     beta: float | dict[str, Any] = 0.1
     success_threshold: float | None = None
