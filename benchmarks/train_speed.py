@@ -15,13 +15,18 @@ committed in ``docs/results/paper-ppo``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import statistics
 import tempfile
+from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 
+from sb3_contrib import TRPO
+
 from sb3_latent_bonus.envs.tasks import validation_tasks
+from sb3_latent_bonus.experiments.algorithms import FastTRPO
 from sb3_latent_bonus.experiments.benchmark import PRESETS
 from sb3_latent_bonus.experiments.run import FAST_SETTINGS, RunSpec, run_one
 
@@ -36,7 +41,13 @@ BEFORE = {
         "n_envs": 8,
         "n_steps": 256,
         "vec_env": "dummy",
-        "algo_kwargs": {"target_kl": 0.02, "n_critic_updates": 20, "learning_rate": 1e-3, "batch_size": 128},
+        "algo_kwargs": {
+            "target_kl": 0.02,
+            "n_critic_updates": 20,
+            "learning_rate": 1e-3,
+            "batch_size": 128,
+            "fisher_subsample": 1,
+        },
     },
     "ppo": {"n_envs": 8, "n_steps": 256, "vec_env": "dummy", "algo_kwargs": {"batch_size": 64, "n_epochs": 10}},
 }
@@ -60,9 +71,21 @@ def fast_spec(algo: str, steps: int, encoder: str) -> RunSpec:
     return replace(spec, **{**fast, "algo_kwargs": {**spec.algo_kwargs, **fast["algo_kwargs"]}})
 
 
-def steps_per_second(spec: RunSpec) -> float:
+@contextlib.contextmanager
+def sb3_contrib_policy_step() -> Iterator[None]:
+    """Run FastTRPO with sb3-contrib's own actor-gradient code (with ``fisher_subsample=1`` the
+    whole update is then sb3-contrib's, as before 0.2)."""
+    saved = FastTRPO._compute_actor_grad
+    FastTRPO._compute_actor_grad = TRPO._compute_actor_grad  # type: ignore[method-assign]
+    try:
+        yield
+    finally:
+        FastTRPO._compute_actor_grad = saved  # type: ignore[method-assign]
+
+
+def steps_per_second(spec: RunSpec, before: bool = False) -> float:
     """Env steps per second of one run (its own timer: env construction to the results)."""
-    with tempfile.TemporaryDirectory() as folder:
+    with tempfile.TemporaryDirectory() as folder, sb3_contrib_policy_step() if before else contextlib.nullcontext():
         result = run_one(spec, folder)
     return spec.total_steps / float(result["seconds"])
 
@@ -79,11 +102,12 @@ def main() -> None:
         specs = {
             "before": before_spec(algo, args.steps, args.encoder),
             "preset": preset_spec(algo, args.steps, args.encoder),
+            "fast": fast_spec(algo, args.steps, args.encoder),
         }
         seen: dict[str, list[float]] = {name: [] for name in specs}
         for r in range(args.rounds):
             for name, spec in specs.items():
-                seen[name].append(steps_per_second(spec))
+                seen[name].append(steps_per_second(spec, before=name == "before"))
                 print(f"{algo} round {r + 1} {name:7s} {seen[name][-1]:8.0f} steps/s", flush=True)
         medians = {name: statistics.median(v) for name, v in seen.items()}
         out[algo] = {
