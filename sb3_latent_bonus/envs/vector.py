@@ -28,11 +28,9 @@ from gymnasium.envs.registration import EnvSpec
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
+from sb3_latent_bonus import ENV_ID  # the id the arenas' ``spec`` carries
 from sb3_latent_bonus.envs.object_pusher import ObjectPusherEnv
 
-#: Id under which the package registers :class:`ObjectPusherEnv` (``sb3_latent_bonus.ENV_ID``);
-#: the arenas' ``spec`` carries it.
-ENV_ID = "sb3_latent_bonus/ObjectPusher-v0"
 _ENTRY_POINT = "sb3_latent_bonus.envs.object_pusher:ObjectPusherEnv"
 _NEEDS_RESET = "Tried to step environment that needs reset"  # SB3 Monitor's message
 
