@@ -47,8 +47,7 @@ class BonusStats:
     """Mean and spread of the bonuses given since the last :meth:`pop` (for the logger)."""
 
     def __init__(self) -> None:
-        self.n = 0
-        self._sum = self._sumsq = self._raw_sum = 0.0
+        self._reset()
 
     def _reset(self) -> None:
         self.n = 0
