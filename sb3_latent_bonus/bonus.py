@@ -95,6 +95,10 @@ class _LatentBuffer:
         return z
 
 
+#: the values of :class:`BonusModel`'s ``normalize``.
+NORMALIZE_MODES = (True, False, "running", "refit")
+
+
 class BonusModel:
     """``bonus(s) = beta * normalise(-ELBO(phi(s)))``, with the VAE refit on recent latents.
 
@@ -103,9 +107,12 @@ class BonusModel:
     :param beta: a number (constant), a schedule dict or a
         :class:`~sb3_latent_bonus.schedules.BetaSchedule`; typical values 0.01-1 with
         ``normalize=True``.
-    :param normalize: divide the raw bonus by its running standard deviation (SB3's
-        ``RunningMeanStd`` over the ``-ELBO`` of every refit's latents), so ``beta`` means the
-        same for every feature map (CleanRL's RND does the same for its intrinsic reward).
+    :param normalize: divide the raw bonus by a standard deviation of the ``-ELBO``, so ``beta``
+        means the same for every feature map. ``True`` or ``"running"``: SB3's
+        ``RunningMeanStd`` over the ``-ELBO`` of every refit's latents since the start (CleanRL's
+        RND does the same for its intrinsic reward); ``"refit"``: the standard deviation over
+        the last refit's latents only, so the per-step spread of the bonus stays about ``beta``
+        however far the early refits' ``-ELBO`` were spread; ``False``: no normalisation.
     :param pure_exploration: reward the bonus only, dropping the task reward (the paper's
         Appendix C).
     :param density: the density model; by default a :class:`~sb3_latent_bonus.density.VAEDensity`
@@ -124,7 +131,7 @@ class BonusModel:
         self,
         feature_map: FeatureMap,
         beta: float | dict[str, Any] | BetaSchedule = 0.1,
-        normalize: bool = True,
+        normalize: bool | str = True,
         pure_exploration: bool = False,
         density: VAEDensity | None = None,
         density_kwargs: dict[str, Any] | None = None,
@@ -137,7 +144,13 @@ class BonusModel:
             raise ValueError(f"max_pending must be an int >= 1, got {max_pending!r}")
         self.feature_map = feature_map
         self.schedule = make_schedule(beta)
-        self.normalize = bool(normalize)
+        if normalize not in NORMALIZE_MODES:
+            raise ValueError(f"normalize must be True, False, 'running' or 'refit', got {normalize!r}")
+        #: ``"running"``, ``"refit"`` or ``None`` (no normalisation).
+        self.normalize_mode: str | None = (
+            "running" if normalize is True else None if normalize is False else str(normalize)
+        )
+        self.normalize = self.normalize_mode is not None
         self.pure_exploration = bool(pure_exploration)
         self.density_kwargs = dict(density_kwargs or {})
         self._density = density
@@ -150,6 +163,8 @@ class BonusModel:
         self.iteration = 0
         #: True once a :class:`~sb3_latent_bonus.episodes.SuccessGate` switched the bonus off.
         self.switched_off = False
+        #: factor of beta set by an annealing :class:`~sb3_latent_bonus.episodes.SuccessGate` (1 otherwise).
+        self.gate_scale = 1.0
         #: the bonuses given since the logger last asked.
         self.stats = BonusStats()
         self._pending = _LatentBuffer(max_pending)
@@ -165,8 +180,9 @@ class BonusModel:
 
     @property
     def beta(self) -> float:
-        """The current weight of the bonus (0 once switched off)."""
-        return 0.0 if self.switched_off else self.schedule.value(self.iteration)
+        """The current weight of the bonus: the schedule's value times :attr:`gate_scale`, 0 once
+        switched off."""
+        return 0.0 if self.switched_off else self.schedule.value(self.iteration) * self.gate_scale
 
     def check_observation_space(self, space: Any) -> None:
         """Raise ``ValueError`` if phi cannot read observations of ``space``."""
@@ -243,6 +259,8 @@ class BonusModel:
         z = self._pending.pop()
         self._since_fit = 0
         loss = self.density.fit(z)
+        if self.normalize_mode == "refit":
+            self.normalizer = RunningMeanStd(shape=())
         self.normalizer.update(self.density.neg_elbo(z))
         self.iteration += 1
         return FitResult(loss=loss, n_latents=len(z), iteration=self.iteration)
@@ -266,9 +284,10 @@ class BonusModel:
         return {
             "feature_map": self.feature_map.to_dict(),
             "schedule": self.schedule.to_dict(),
-            "normalize": self.normalize,
+            "normalize": {None: False, "running": True}.get(self.normalize_mode, self.normalize_mode),
             "pure_exploration": self.pure_exploration,
             "switched_off": self.switched_off,
+            "gate_scale": self.gate_scale,
             "density_kwargs": self.density_kwargs,
             "density": self.density.state_dict(),
             "normalizer": {
@@ -300,6 +319,7 @@ class BonusModel:
         model.normalizer.count = float(n["count"])
         model.iteration = int(state["iteration"])
         model.switched_off = bool(state["switched_off"])
+        model.gate_scale = float(state.get("gate_scale", 1.0))
         return model
 
     def save(self, path: str | Path) -> Path:
@@ -317,8 +337,9 @@ class BonusModel:
 
     def __repr__(self) -> str:
         return (
-            f"BonusModel(feature_map={self.feature_map!r}, schedule={self.schedule!r}, normalize={self.normalize}, "
-            f"pure_exploration={self.pure_exploration}, iteration={self.iteration}, training={self.training})"
+            f"BonusModel(feature_map={self.feature_map!r}, schedule={self.schedule!r}, "
+            f"normalize={self.normalize_mode!r}, pure_exploration={self.pure_exploration}, "
+            f"iteration={self.iteration}, training={self.training})"
         )
 
 

@@ -220,6 +220,26 @@ def _benchmark_config(args: argparse.Namespace) -> object:
     return config_with(args.preset, overrides)
 
 
+def cmd_diagnose(args: argparse.Namespace) -> int:
+    """Why did a run (not) solve its task? Filmstrips of its first successful training episode and
+    of the trained policy, beside its per-rollout diagnostics (action std, success, the bonus's
+    share of the rewards and advantages, bonus on/off, explained variance): RUN_DIR/diagnosis.png
+    and diagnosis.json."""
+    from sb3_latent_bonus.experiments.diagnose import diagnose_run
+
+    run = Path(args.run_dir)
+    if not run.is_dir():
+        raise CLIError(f"RUN_DIR: no such folder: {run}")
+    result = diagnose_run(run, episodes=args.episodes, out=args.out)
+    print(
+        f"{result['run_id']}: trained policy reaches the goal in {result['sampled_success']:.0%} of "
+        f"{result['episodes']} sampled episodes, {result['mean_action_success']:.0%} with its mean action; "
+        f"{result['clipped_action_fraction']:.0%} of sampled action entries are clipped"
+    )
+    print(f"figure: {result['figure']}")
+    return 0
+
+
 def cmd_benchmark(args: argparse.Namespace) -> int:
     """Run (or resume) the paper's comparison: every method on new tasks x seeds, aggregated."""
     from sb3_latent_bonus.experiments.benchmark import load_config, markdown_table, report_benchmark, run_benchmark
@@ -407,6 +427,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="aggregate the finished runs of --out (its own config.json; complete tasks only) and run nothing",
     )
     bench.set_defaults(func=cmd_benchmark)
+
+    diag = sub.add_parser("diagnose", help="filmstrips and diagnostics of one run", description=cmd_diagnose.__doc__)
+    diag.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (train --out ..., or runs/ of a benchmark)")
+    diag.add_argument("--episodes", type=_positive_int, default=20, help="policy episodes per mode (default: 20)")
+    diag.add_argument("--out", default=None, help="folder of diagnosis.png/json (default: RUN_DIR)")
+    diag.set_defaults(func=cmd_diagnose)
 
     ex = sub.add_parser("explore", help="Appendix C: pure-exploration trajectories", description=cmd_explore.__doc__)
     ex.add_argument("--encoder", default=None, help="encoder file (adds the z policy)")

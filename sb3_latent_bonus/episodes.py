@@ -26,20 +26,38 @@ class SuccessGate:
 
     :param threshold: a fraction in (0, 1], or ``None`` to never switch off.
     :param window: number of recent episodes it looks at (the window must be full).
+    :param anneal: also scale the bonus down as successes come: by :meth:`scale`,
+        ``1 - (successes in the window / window) / threshold``, so it fades linearly from the
+        first success to the switch-off instead of staying whole until then.
 
     >>> gate = SuccessGate(0.5, window=2)
     >>> gate.record(True), gate.record(False), gate.record(True)
     (False, True, True)
+    >>> gate = SuccessGate(0.5, window=4, anneal=True)
+    >>> gate.record(True), gate.scale()
+    (False, 0.5)
     """
 
-    def __init__(self, threshold: float | None = None, window: int = 100) -> None:
+    def __init__(self, threshold: float | None = None, window: int = 100, anneal: bool = False) -> None:
         if threshold is not None and not (isinstance(threshold, (int, float)) and 0 < threshold <= 1):
             raise ValueError(f"success_threshold must be in (0, 1] or None, got {threshold!r}")
         if isinstance(window, bool) or not isinstance(window, int) or window < 1:
             raise ValueError(f"success_window must be an int >= 1, got {window!r}")
+        if not isinstance(anneal, bool):
+            raise ValueError(f"success_anneal must be True or False, got {anneal!r}")
+        if anneal and threshold is None:
+            raise ValueError("success_anneal=True needs a success_threshold to anneal towards")
         self.threshold = None if threshold is None else float(threshold)
         self.window = window
+        self.anneal = anneal
         self.successes: deque[bool] = deque(maxlen=window)
+
+    def scale(self) -> float:
+        """The factor of the bonus now: 1 without ``anneal``, else
+        ``max(0, 1 - (successes / window) / threshold)``."""
+        if not self.anneal or self.threshold is None:
+            return 1.0
+        return max(0.0, 1.0 - sum(self.successes) / self.window / self.threshold)
 
     def record(self, success: bool) -> bool:
         """Count one finished episode; True if the gate is (now) open: the bonus must be off."""
@@ -52,17 +70,23 @@ class SuccessGate:
 
     def to_dict(self) -> dict[str, Any]:
         """The gate as plain values."""
-        return {"threshold": self.threshold, "window": self.window, "successes": [bool(s) for s in self.successes]}
+        return {
+            "threshold": self.threshold,
+            "window": self.window,
+            "anneal": self.anneal,
+            "successes": [bool(s) for s in self.successes],
+        }
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> SuccessGate:
         """Rebuild a gate saved with :meth:`to_dict`."""
-        gate = cls(d["threshold"], int(d["window"]))
+        gate = cls(d["threshold"], int(d["window"]), bool(d.get("anneal", False)))
         gate.successes.extend(bool(s) for s in d["successes"])
         return gate
 
     def __repr__(self) -> str:
-        return f"SuccessGate(threshold={self.threshold}, window={self.window}, seen={len(self.successes)})"
+        anneal = ", anneal=True" if self.anneal else ""
+        return f"SuccessGate(threshold={self.threshold}, window={self.window}{anneal}, seen={len(self.successes)})"
 
 
 class EpisodeTracker:
@@ -106,6 +130,7 @@ class EpisodeTracker:
             self._recent.append(success)
             if self.gate.record(success) and not self.model.switched_off:
                 self.model.switch_off()
+            self.model.gate_scale = self.gate.scale()
         self.returns[i], self.lengths[i], self.success[i] = 0.0, 0, False
 
     def pop_stats(self) -> dict[str, float]:

@@ -88,8 +88,10 @@ class _BonusState:
         return save_bonus_file(path, self.bonus_model, self.episodes.gate)
 
 
-def _gate(success_threshold: float | None, success_window: int, gate: SuccessGate | None) -> SuccessGate:
-    return gate if gate is not None else SuccessGate(success_threshold, success_window)
+def _gate(
+    success_threshold: float | None, success_window: int, gate: SuccessGate | None, anneal: bool = False
+) -> SuccessGate:
+    return gate if gate is not None else SuccessGate(success_threshold, success_window, anneal)
 
 
 class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
@@ -118,6 +120,8 @@ class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
         ``success_window`` episodes succeeded (a task reward > 0 or ``info["is_success"]``);
         ``None`` (default) never.
     :param success_window: number of recent episodes for ``success_threshold``.
+    :param success_anneal: also fade the bonus linearly from the first success to the
+        switch-off (:class:`~sb3_latent_bonus.episodes.SuccessGate`'s ``anneal``).
     :param monitor: put a Monitor inside when the env has none (default True).
     :param bonus_kwargs: more arguments of :class:`~sb3_latent_bonus.bonus.BonusModel`.
     """
@@ -130,6 +134,7 @@ class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
         bonus_model: BonusModel | None = None,
         success_threshold: float | None = None,
         success_window: int = 100,
+        success_anneal: bool = False,
         monitor: bool = True,
         success_gate: SuccessGate | None = None,
         **bonus_kwargs: Any,
@@ -139,7 +144,9 @@ class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
         super().__init__(env)
         self.bonus_model = _build_model(encoder, beta, bonus_model, **bonus_kwargs)
         self.bonus_model.check_observation_space(env.observation_space)
-        self.episodes = EpisodeTracker(1, self.bonus_model, _gate(success_threshold, success_window, success_gate))
+        self.episodes = EpisodeTracker(
+            1, self.bonus_model, _gate(success_threshold, success_window, success_gate, success_anneal)
+        )
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
@@ -187,6 +194,8 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
     :param success_threshold: switch the bonus off for good once this fraction of the last
         ``success_window`` episodes (of all envs) succeeded; ``None`` (default) never.
     :param success_window: number of recent episodes for ``success_threshold``.
+    :param success_anneal: also fade the bonus linearly from the first success to the
+        switch-off (:class:`~sb3_latent_bonus.episodes.SuccessGate`'s ``anneal``).
     :param scoring: ``"auto"``, ``"step"`` or ``"rollout"``.
     :param success_gate: an existing gate (from a saved state; then ``success_threshold`` and
         ``success_window`` are ignored).
@@ -201,6 +210,7 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
         bonus_model: BonusModel | None = None,
         success_threshold: float | None = None,
         success_window: int = 100,
+        success_anneal: bool = False,
         scoring: str = "auto",
         success_gate: SuccessGate | None = None,
         **bonus_kwargs: Any,
@@ -222,7 +232,7 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
         self.bonus_model = _build_model(encoder, beta, bonus_model, **bonus_kwargs)
         self.bonus_model.check_observation_space(venv.observation_space)
         self.episodes = EpisodeTracker(
-            venv.num_envs, self.bonus_model, _gate(success_threshold, success_window, success_gate)
+            venv.num_envs, self.bonus_model, _gate(success_threshold, success_window, success_gate, success_anneal)
         )
         self.scoring = scoring
         self.deferred = False

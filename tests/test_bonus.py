@@ -138,7 +138,8 @@ def test_bonus_file_keeps_the_success_gate(tmp_path: object) -> None:
         gate.record(s)
     save_bonus_file("b.pt", _fitted_model(), gate)
     model, loaded = load_bonus_file("b.pt")
-    assert loaded is not None and loaded.to_dict() == {"threshold": 0.5, "window": 3, "successes": [True, False]}
+    assert loaded is not None
+    assert loaded.to_dict() == {"threshold": 0.5, "window": 3, "anneal": False, "successes": [True, False]}
     assert model.iteration == 1
     assert load_bonus_file(_fitted_model().save("plain.pt"))[1] is None
 
@@ -151,7 +152,8 @@ def test_format_1_files_still_load_with_their_gate(tmp_path: object) -> None:
     save_state("v1.pt", "bonus_model", 1, {"state": state})
     model, gate = load_bonus_file("v1.pt")
     assert model.iteration == 1
-    assert gate is not None and gate.to_dict() == {"threshold": 0.1, "window": 100, "successes": [True]}
+    assert gate is not None
+    assert gate.to_dict() == {"threshold": 0.1, "window": 100, "anneal": False, "successes": [True]}
 
 
 def test_load_refuses_files_that_are_not_ours(tmp_path: object) -> None:
@@ -200,3 +202,24 @@ def test_bad_bonus_arguments_name_the_parameter(kwargs: dict, match: str) -> Non
         BonusModel(IdentityFeatures(2), **kwargs)
     with pytest.raises(ValueError, match="feature_map must be a FeatureMap"):
         BonusModel("o_0")  # type: ignore[arg-type]
+
+
+def test_refit_normaliser_uses_the_last_refits_spread_only() -> None:
+    rng = np.random.default_rng(3)
+    running, refit = _fitted_model(), _fitted_model(normalize="refit")
+    second = rng.normal(0, 0.05, size=(256, 3))  # a much narrower second rollout
+    for model in (running, refit):
+        model.bonus(second)
+        model.fit()
+    expected = float(np.std(refit.density.neg_elbo(second[:, :2])))
+    assert refit.normalizer_std == pytest.approx(expected, rel=1e-4)
+    assert running.normalizer.count > refit.normalizer.count  # the running one pooled both refits
+    again = BonusModel.from_state_dict(refit.state_dict())
+    assert again.normalize_mode == "refit"
+    np.testing.assert_array_equal(again.bonus(second), refit.bonus(second))
+    assert BonusModel.from_state_dict(_fitted_model(normalize=False).state_dict()).normalize is False
+
+
+def test_bad_normalize_names_the_parameter() -> None:
+    with pytest.raises(ValueError, match="normalize must be True, False, 'running' or 'refit'"):
+        BonusModel(SliceFeatures([0]), normalize="per-step")

@@ -20,12 +20,35 @@ def test_gate_round_trips() -> None:
     for s in (True, False, False, True):
         gate.record(s)
     again = SuccessGate.from_dict(gate.to_dict())
-    assert again.to_dict() == {"threshold": 0.25, "window": 3, "successes": [False, False, True]}
+    assert again.to_dict() == {"threshold": 0.25, "window": 3, "anneal": False, "successes": [False, False, True]}
+    annealing = SuccessGate.from_dict({**gate.to_dict(), "anneal": True})
+    assert annealing.anneal and annealing.scale() == 0.0  # 1 success in 3 is past 0.25
+
+
+def test_annealing_gate_fades_the_bonus_linearly_then_switches_it_off() -> None:
+    gate = SuccessGate(0.5, window=4, anneal=True)
+    scales = []
+    for s in (False, True, False, True):
+        gate.record(s)
+        scales.append(gate.scale())
+    assert scales == [1.0, 0.5, 0.5, 0.0]
+    assert SuccessGate(0.5, window=4).scale() == 1.0  # without anneal the bonus stays whole
+
+
+def test_annealing_gate_sets_the_models_beta() -> None:
+    model = BonusModel(IdentityFeatures(2), beta=0.2)
+    tracker = EpisodeTracker(1, model, SuccessGate(0.5, window=4, anneal=True))
+    tracker.step(np.array([1.0]))
+    tracker.end(0, {})
+    assert model.gate_scale == 0.5 and model.beta == pytest.approx(0.1)
+    assert BonusModel.from_state_dict(model.state_dict()).beta == pytest.approx(0.1)
 
 
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
+        ({"threshold": None, "anneal": True}, "success_anneal=True needs a success_threshold"),
+        ({"threshold": 0.1, "anneal": 1}, "success_anneal must be True or False"),
         ({"threshold": 1.5}, "success_threshold"),
         ({"threshold": 0.0}, "success_threshold"),
         ({"window": 0}, "success_window"),

@@ -72,3 +72,48 @@ def test_summarise_by_hand() -> None:
 def test_bad_specs(kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         RunSpec(**kwargs)
+
+
+def test_the_first_successful_episode_is_kept_and_success_is_logged(tmp_path: Path) -> None:
+    import numpy as np
+
+    from sb3_latent_bonus.envs import ObjectPusherEnv
+    from sb3_latent_bonus.experiments.diagnose import read_progress
+
+    # delta=1 rewards every step (the goal is at most 0.8 from the object): every episode succeeds
+    spec = RunSpec(
+        method="none", total_steps=256, n_envs=2, n_steps=64, env_kwargs={"delta": 1.0}, algo_kwargs={"batch_size": 64}
+    )
+    run_one(spec, tmp_path / "r")
+    with np.load(tmp_path / "r" / "first_success.npz") as saved:
+        obs, step = saved["obs"], int(saved["step"])
+    assert obs.shape == (101, 18) and step == 200  # 100 vector steps of 2 envs
+    start, _ = ObjectPusherEnv(task_id=spec.task_id, delta=1.0).reset(seed=0)
+    np.testing.assert_array_equal(obs[0], start)  # from the reset observation on
+    assert not np.array_equal(obs[-1], obs[0])
+    progress = read_progress(tmp_path / "r" / "progress.csv")
+    assert progress["rollout/reached_rate"][-1] == 1.0
+
+
+def test_diagnose_writes_a_figure_and_the_policys_success(tmp_path: Path) -> None:
+    from sb3_latent_bonus.experiments.diagnose import diagnose_run
+
+    spec = RunSpec(
+        method="oracle",
+        total_steps=256,
+        n_envs=2,
+        n_steps=64,
+        env_kwargs={"delta": 1.0},
+        algo_kwargs={"batch_size": 64},
+    )
+    run_one(spec, tmp_path / "r")
+    result = diagnose_run(tmp_path / "r", episodes=2)
+    assert result["sampled_success"] == result["mean_action_success"] == 1.0
+    assert result["first_success_step"] == 200 and 0.0 <= result["clipped_action_fraction"] <= 1.0
+    assert set(result["last_rollout"]) >= {"train/std", "bonus/on", "rollout/reached_rate"}
+    assert (tmp_path / "r" / "diagnosis.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "r" / "diagnosis.json").read_text()) == result
+    with pytest.raises(FileNotFoundError, match=r"is .* a finished run folder"):
+        diagnose_run(tmp_path / "missing")
+    with pytest.raises(ValueError, match="episodes must be >= 1"):
+        diagnose_run(tmp_path / "r", episodes=0)

@@ -21,10 +21,13 @@ import numpy as np
 
 from sb3_latent_bonus.backends import BACKENDS, import_ray, run_jobs
 from sb3_latent_bonus.experiments.aggregate import probability_of_improvement, stratified_bootstrap_ci
+from sb3_latent_bonus.experiments.methods import METHODS as METHOD_TABLE
 from sb3_latent_bonus.experiments.run import METHODS, RESULTS_FILE, RunSpec, run_one
 from sb3_latent_bonus.serialization import atomic_write_text
 
 TASK_SETS = ("new", "validation")
+#: the methods with a state bonus (those ``bonus_kwargs`` reach).
+BONUS_METHODS = tuple(name for name, m in METHOD_TABLE.items() if m.feature is not None)
 
 
 def task_ids(task_set: str, n: int) -> tuple[int, ...]:
@@ -56,6 +59,9 @@ class BenchmarkConfig:
         ``"dummy"`` (SB3's ``make_vec_env``); the same steps either way.
     :param algo_kwargs: more arguments of the algorithm, over
         :data:`~sb3_latent_bonus.experiments.run.ALGO_DEFAULTS`.
+    :param bonus_kwargs: more arguments of the state bonus (the same for every state-bonus
+        method): of :class:`~sb3_latent_bonus.wrappers.VecLatentEntropyBonus` and
+        :class:`~sb3_latent_bonus.bonus.BonusModel`, e.g. ``{"normalize": "refit"}``.
     :param task_set: ``"new"`` (the reported new tasks) or ``"validation"`` (validation tasks,
         ids from 2,000,000: for tuning settings without looking at the reported tasks).
     """
@@ -75,6 +81,7 @@ class BenchmarkConfig:
     vec_env: str = "pusher"
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
     task_set: str = "new"
+    bonus_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.task_set not in TASK_SETS:
@@ -102,6 +109,7 @@ class BenchmarkConfig:
             success_threshold=self.success_threshold,
             encoder=encoder if method == "latent" else None,
             algo_kwargs=dict(self.algo_kwargs),
+            bonus_kwargs=dict(self.bonus_kwargs) if method in BONUS_METHODS else {},
         )
 
     @classmethod

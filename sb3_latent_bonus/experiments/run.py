@@ -69,6 +69,9 @@ class RunSpec:
     :param window_steps: success is measured over the episodes of the last this many steps.
     :param env_kwargs: more arguments of the env.
     :param algo_kwargs: more arguments of the algorithm.
+    :param bonus_kwargs: more arguments of the state bonus
+        (:class:`~sb3_latent_bonus.wrappers.VecLatentEntropyBonus` and
+        :class:`~sb3_latent_bonus.bonus.BonusModel`; state-bonus methods only).
     """
 
     method: str
@@ -86,9 +89,12 @@ class RunSpec:
     window_steps: int = 20_000
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
+    bonus_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         method = get_method(self.method)
+        if self.bonus_kwargs and method.feature is None:
+            raise ValueError(f"bonus_kwargs are for the state-bonus methods; method {self.method!r} has no state bonus")
         if self.algo not in ALGOS:
             raise ValueError(f"algo must be one of {ALGOS}, got {self.algo!r}")
         if self.vec_env not in VEC_ENVS:
@@ -107,20 +113,57 @@ class RunSpec:
 
 
 class EpisodeRecorder(BaseCallback):
-    """Records the task return and success of every finished training episode, with the step."""
+    """Records the task return and success of every finished training episode, with the step.
 
-    def __init__(self) -> None:
+    A run's success is an episode whose task return is positive: the object of interest
+    reached the goal at least once. Each rollout it logs ``rollout/reached_rate``, that success
+    over the last ``window`` finished episodes, for every method (SB3's own
+    ``rollout/success_rate`` is ``info["is_success"]`` at the episode's last step: the object
+    still at the goal when time ran out).
+
+    It also keeps the observations of the first successful episode (:attr:`first_success`,
+    ``(steps + 1, obs_dim)`` from the reset observation on; ``None`` until one ends), so that
+    a diagnosis can show it beside what the trained policy does.
+    """
+
+    def __init__(self, window: int = 100) -> None:
         super().__init__()
         self.episodes: list[tuple[int, float, bool]] = []
+        self.window = window
+        self.first_success: np.ndarray | None = None
+        self.first_success_step: int | None = None
+        self._current: list[list[np.ndarray]] = []
+
+    def _on_training_start(self) -> None:
+        obs = self.model._last_obs  # the reset observations the first step starts from
+        self._current = [[np.array(o, copy=True)] for o in obs] if isinstance(obs, np.ndarray) else []
 
     def _on_step(self) -> bool:
-        for info, done in zip(self.locals["infos"], self.locals["dones"]):
+        new_obs = self.locals.get("new_obs")
+        track: np.ndarray | None = None  # the observations, while no episode has succeeded yet
+        if self.first_success is None and isinstance(new_obs, np.ndarray) and len(self._current) == len(new_obs):
+            track = new_obs
+        for i, (info, done) in enumerate(zip(self.locals["infos"], self.locals["dones"])):
+            if track is not None:
+                last = info.get("terminal_observation", track[i]) if done else track[i]
+                self._current[i].append(np.array(last, copy=True))
             if not done:
                 continue
             ep = info.get("extrinsic_episode") or info.get("episode")
             if ep is not None:
-                self.episodes.append((int(self.num_timesteps), float(ep["r"]), float(ep["r"]) > 0))
+                success = float(ep["r"]) > 0
+                self.episodes.append((int(self.num_timesteps), float(ep["r"]), success))
+                if track is not None and success and self.first_success is None:
+                    self.first_success = np.asarray(self._current[i])
+                    self.first_success_step = int(self.num_timesteps)
+            if track is not None:
+                self._current[i] = [np.array(track[i], copy=True)]
         return True
+
+    def _on_rollout_end(self) -> None:
+        recent = self.episodes[-self.window :]
+        if recent:
+            self.logger.record("rollout/reached_rate", float(np.mean([e[2] for e in recent])))
 
 
 def summarise(
@@ -150,6 +193,16 @@ def summarise(
     }
 
 
+def _resolved(stored: Any) -> Any:
+    """A stored spec with the fields added since it was written at their defaults."""
+    if not isinstance(stored, dict):
+        return stored
+    try:
+        return json.loads(json.dumps(asdict(RunSpec(**stored))))
+    except (TypeError, ValueError):
+        return stored
+
+
 def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     """Train ``spec`` and write its folder: config, CSV log, model, bonus state, results.
 
@@ -169,7 +222,7 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     done = out / RESULTS_FILE
     if done.exists():
         loaded: dict[str, Any] = json.loads(done.read_text())
-        if loaded.get("spec") != json.loads(json.dumps(asdict(spec))):
+        if _resolved(loaded.get("spec")) != json.loads(json.dumps(asdict(spec))):
             raise ValueError(
                 f"{out} holds a finished run with other settings ({loaded.get('run_id')}); "
                 "use another output folder, or delete it to run again"
@@ -192,6 +245,7 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
         beta=spec.beta,
         success_threshold=spec.success_threshold,
         entropy_beta=spec.entropy_beta,
+        **spec.bonus_kwargs,
     )
     recorder = EpisodeRecorder()
     algo_kwargs = {**ALGO_DEFAULTS[spec.algo], **setup.algo_kwargs, **spec.algo_kwargs}
@@ -202,6 +256,8 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     model.save(out / "model.zip")
     if isinstance(setup.venv, VecLatentEntropyBonus):
         setup.venv.save_bonus(out / "model_bonus.pt")
+    if recorder.first_success is not None and recorder.first_success_step is not None:
+        np.savez(out / "first_success.npz", obs=recorder.first_success, step=np.int64(recorder.first_success_step))
     results = {
         "run_id": spec.run_id,
         "spec": asdict(spec),
