@@ -42,6 +42,12 @@ def test_collect_train_inspect_pipeline(tmp_path: Path, capsys: pytest.CaptureFi
     assert "final success" in capsys.readouterr().out
     results = json.loads((tmp_path / "train" / "trpo-latent-task1000000-seed0" / "results.json").read_text())
     assert results["n_episodes"] == 40 and results["spec"]["encoder"] == str(enc)  # 8 envs x 512 steps
+    run = tmp_path / "train" / "trpo-latent-task1000000-seed0"
+    assert main(["diagnose", str(run), "--episodes", "1"]) == 0
+    assert "of 1 sampled episodes" in capsys.readouterr().out
+    assert (run / "diagnosis.png").stat().st_size > 0 and (run / "diagnosis.json").exists()
+    assert main(["diagnose", str(tmp_path / "no-run")]) == 2
+    assert "RUN_DIR: no such folder" in capsys.readouterr().err
 
 
 def test_missing_input_is_one_line_not_a_traceback(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
