@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 
-from sb3_latent_bonus.density import VAEDensity
 from sb3_latent_bonus.episodes import SuccessGate
 from sb3_latent_bonus.features import FeatureMap, feature_map_from_dict
+from sb3_latent_bonus.novelty import NOVELTY_MODELS, make_novelty_model, novelty_model_from_state_dict
 from sb3_latent_bonus.schedules import BetaSchedule, make_schedule
 from sb3_latent_bonus.serialization import check_finite, load_state, save_state
 
@@ -102,6 +102,9 @@ NORMALIZE_MODES = (True, False, "running", "refit")
 class BonusModel:
     """``bonus(s) = beta * normalise(-ELBO(phi(s)))``, with the VAE refit on recent latents.
 
+    ``-ELBO`` is the default novelty model's score; ``density="rnd"`` or ``"re3"`` puts RND's
+    prediction error or RE3's k-th neighbour distance in its place (:mod:`sb3_latent_bonus.novelty`).
+
     :param feature_map: phi: :class:`~sb3_latent_bonus.features.SliceFeatures` (oracle),
         :class:`~sb3_latent_bonus.features.IdentityFeatures` (full state) or the learned encoder.
     :param beta: a number (constant), a schedule dict or a
@@ -115,9 +118,12 @@ class BonusModel:
         however far the early refits' ``-ELBO`` were spread; ``False``: no normalisation.
     :param pure_exploration: reward the bonus only, dropping the task reward (the paper's
         Appendix C).
-    :param density: the density model; by default a :class:`~sb3_latent_bonus.density.VAEDensity`
-        over phi's output built with ``density_kwargs``.
-    :param density_kwargs: arguments of the default VAE.
+    :param density: the model that scores phi(s): ``"vae"`` (default: a
+        :class:`~sb3_latent_bonus.density.VAEDensity`, the paper's ``-ELBO``), ``"rnd"``
+        (:class:`~sb3_latent_bonus.novelty.RNDNovelty`) or ``"re3"``
+        (:class:`~sb3_latent_bonus.novelty.RE3Novelty`), built over phi's output with
+        ``density_kwargs``; or a model object with the same interface.
+    :param density_kwargs: arguments of the model ``density`` names.
     :param max_pending: most latents kept for the next refit (the newest are kept).
     :param refit_warning_steps: warn once if this many observations were scored without a refit.
 
@@ -133,7 +139,7 @@ class BonusModel:
         beta: float | dict[str, Any] | BetaSchedule = 0.1,
         normalize: bool | str = True,
         pure_exploration: bool = False,
-        density: VAEDensity | None = None,
+        density: str | Any | None = None,
         density_kwargs: dict[str, Any] | None = None,
         max_pending: int = 200_000,
         refit_warning_steps: int = 50_000,
@@ -153,7 +159,22 @@ class BonusModel:
         self.normalize = self.normalize_mode is not None
         self.pure_exploration = bool(pure_exploration)
         self.density_kwargs = dict(density_kwargs or {})
-        self._density = density
+        if density is None or isinstance(density, str):
+            kind = "vae" if density is None else density
+            if kind not in NOVELTY_MODELS:
+                raise ValueError(f"density must be one of {list(NOVELTY_MODELS)} or a model object, got {kind!r}")
+            #: the name of the novelty model (``"vae"``, ``"rnd"``, ``"re3"``).
+            self.density_kind: str = kind
+            self._density: Any = None
+        else:
+            missing = [m for m in ("fit", "score", "state_dict", "n_fits") if not hasattr(density, m)]
+            if missing:
+                raise ValueError(
+                    f"density must be a name of {list(NOVELTY_MODELS)} or a model with fit, score, state_dict "
+                    f"and n_fits; {type(density).__name__} has no {missing}"
+                )
+            self.density_kind = str(getattr(density, "kind", type(density).__name__))
+            self._density = density
         self.max_pending = max_pending
         self.refit_warning_steps = refit_warning_steps
         self.normalizer = RunningMeanStd(shape=())
@@ -172,10 +193,10 @@ class BonusModel:
         self._warned = False
 
     @property
-    def density(self) -> VAEDensity:
-        """The density model (built on first use, when phi's output size is known)."""
+    def density(self) -> Any:
+        """The novelty model (built on first use, when phi's output size is known)."""
         if self._density is None:
-            self._density = VAEDensity(self.feature_map.output_dim, **self.density_kwargs)
+            self._density = make_novelty_model(self.density_kind, self.feature_map.output_dim, **self.density_kwargs)
         return self._density
 
     @property
@@ -209,7 +230,7 @@ class BonusModel:
         if density is None or density.n_fits == 0:
             raw = weighted = np.zeros(len(z))
         else:
-            raw = density.neg_elbo(z)
+            raw = density.score(z)
             scale = self.beta / self.normalizer_std if self.normalize else self.beta
             weighted = scale * raw
         if self.training:
@@ -261,7 +282,7 @@ class BonusModel:
         loss = self.density.fit(z)
         if self.normalize_mode == "refit":
             self.normalizer = RunningMeanStd(shape=())
-        self.normalizer.update(self.density.neg_elbo(z))
+        self.normalizer.update(self.density.score(z))
         self.iteration += 1
         return FitResult(loss=loss, n_latents=len(z), iteration=self.iteration)
 
@@ -290,6 +311,7 @@ class BonusModel:
             "gate_scale": self.gate_scale,
             "density_kwargs": self.density_kwargs,
             "density": self.density.state_dict(),
+            "density_kind": self.density_kind,
             "normalizer": {
                 "mean": float(self.normalizer.mean),
                 "var": float(self.normalizer.var),
@@ -308,7 +330,7 @@ class BonusModel:
             beta=state["schedule"],
             normalize=state["normalize"],
             pure_exploration=state["pure_exploration"],
-            density=VAEDensity.from_state_dict(state["density"]),
+            density=novelty_model_from_state_dict(state["density"], state.get("density_kind", "vae")),
             density_kwargs=state["density_kwargs"],
             max_pending=state["max_pending"],
             refit_warning_steps=state["refit_warning_steps"],

@@ -367,9 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     from sb3_latent_bonus.experiments.run import ALGOS, METHODS
 
     tr = sub.add_parser("train", help="train one method on a new task", description=cmd_train.__doc__)
-    tr.add_argument(
-        "--method", choices=METHODS, required=True, help="latent (ours), oracle, full, action_entropy, none"
-    )
+    tr.add_argument("--method", choices=METHODS, required=True, help=", ".join(METHODS) + " (latent is ours)")
     tr.add_argument(
         "--preset",
         choices=list(PRESETS),

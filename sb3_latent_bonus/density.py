@@ -45,6 +45,9 @@ class VAEDensity:
     :param seed: seeds the initial weights and the sampling noise.
     """
 
+    #: the name of this model in :data:`~sb3_latent_bonus.novelty.NOVELTY_MODELS`.
+    kind = "vae"
+
     def __init__(
         self,
         input_dim: int,
@@ -194,6 +197,11 @@ class VAEDensity:
         log_w = log_pz_h + log_ph - log_qh  # (k, n)
         m = log_w.max(0)
         return np.asarray(-(m + np.log(np.exp(log_w - m[None]).mean(0))))
+
+    def score(self, z: np.ndarray) -> np.ndarray:
+        """The novelty of each row of ``z``: :meth:`neg_elbo` (the interface every novelty model
+        of :mod:`sb3_latent_bonus.novelty` shares)."""
+        return self.neg_elbo(z)
 
     def _check(self, z: np.ndarray, name: str) -> np.ndarray:
         z = np.asarray(z)

@@ -18,6 +18,7 @@ from sb3_latent_bonus.experiments.benchmark import (
     report_benchmark,
     run_benchmark,
 )
+from sb3_latent_bonus.experiments.run import METHODS
 
 TINY = BenchmarkConfig(
     methods=["latent", "oracle", "none"],
@@ -53,7 +54,7 @@ def test_config_round_trip_and_overrides(tmp_path: Path) -> None:
     saved = json.loads(json.dumps(TINY.__dict__))
     assert BenchmarkConfig.from_dict(saved) == TINY
     assert config_with("paper", {"seeds": 7}).seeds == 7
-    assert PRESETS["paper"].n_new == 10 and PRESETS["paper"].seeds >= 5 and len(PRESETS["paper"].methods) == 5
+    assert PRESETS["paper"].n_new == 10 and PRESETS["paper"].seeds >= 5 and PRESETS["paper"].methods == list(METHODS)
     with pytest.raises(ValueError, match="unknown benchmark settings"):
         config_with("quick", {"sedes": 3})
     with pytest.raises(ValueError, match="preset must be one of"):

@@ -15,9 +15,10 @@ def _venv() -> object:
     return make_vec_env(slb.ENV_ID, n_envs=2, seed=0, env_kwargs={"task_id": 1_000_000})
 
 
-def test_the_table_holds_the_papers_five_methods() -> None:
-    assert list(METHODS) == ["latent", "oracle", "full", "action_entropy", "none"]
-    assert [m.name for m in METHODS.values() if m.state_bonus] == ["latent", "oracle", "full"]
+def test_the_table_holds_the_papers_five_methods_then_rnd_and_re3() -> None:
+    assert list(METHODS) == ["latent", "oracle", "full", "action_entropy", "none", "rnd", "re3"]
+    assert [m.name for m in METHODS.values() if m.state_bonus] == ["latent", "oracle", "full", "rnd", "re3"]
+    assert [m.density for m in METHODS.values() if m.state_bonus] == ["vae", "vae", "vae", "rnd", "re3"]
     assert [m.name for m in METHODS.values() if m.needs_encoder] == ["latent"]
 
 
@@ -34,6 +35,14 @@ def test_state_bonus_rows_differ_only_in_the_feature_map() -> None:
     assert isinstance(full.venv.bonus_model.feature_map, IdentityFeatures)
 
 
+def test_rnd_and_re3_rows_change_only_the_novelty_model() -> None:
+    for name in ("rnd", "re3"):
+        setup = get_method(name).apply(_venv(), PusherLayout(), beta=0.3)
+        model = setup.venv.bonus_model
+        assert isinstance(model.feature_map, IdentityFeatures) and model.density_kind == name
+        assert [type(c) for c in setup.callbacks] == [VAERetrainCallback] and model.beta == 0.3
+
+
 def test_action_entropy_is_a_reward_bonus_for_every_algorithm() -> None:
     setup = get_method("action_entropy").apply(_venv(), PusherLayout(), entropy_beta=0.05)
     assert setup.algo_kwargs == {}  # never PPO's ent_coef
@@ -45,7 +54,7 @@ def test_action_entropy_is_a_reward_bonus_for_every_algorithm() -> None:
 
 def test_unknown_and_incomplete_methods_are_refused() -> None:
     with pytest.raises(ValueError, match=r"method must be one of \['latent', 'oracle'"):
-        get_method("rnd-ish")
+        get_method("ngu")
     with pytest.raises(ValueError, match="needs encoder=PATH"):
         get_method("latent").apply(_venv(), PusherLayout())
 

@@ -8,6 +8,7 @@ import pytest
 from sb3_latent_bonus.data import PriorTaskDataset
 from sb3_latent_bonus.encoder import train_encoder
 from sb3_latent_bonus.envs.collect import collect_prior_tasks
+from sb3_latent_bonus.experiments.methods import get_method
 from sb3_latent_bonus.experiments.run import METHODS, RunSpec, run_one, summarise
 
 
@@ -38,7 +39,7 @@ def test_every_method_runs_and_writes_its_folder(tmp_path: Path, method: str, al
     folder = tmp_path / spec.run_id
     assert json.loads((folder / "config.json").read_text())["method"] == method
     assert (folder / "progress.csv").stat().st_size > 0 and (folder / "model.zip").exists()
-    assert (folder / "model_bonus.pt").exists() == (method in ("latent", "oracle", "full"))
+    assert (folder / "model_bonus.pt").exists() == get_method(method).state_bonus
 
 
 def test_finished_runs_are_not_run_again(tmp_path: Path) -> None:

@@ -2,7 +2,8 @@
 algorithm's arguments.
 
 The paper's five methods share one code path; the state bonuses differ only in the feature map
-phi(s). ``run.py``, ``exploration.py``, the benchmark and the CLI only look names up here, so a
+phi(s). The bonuses users pick instead, RND and RE3, are two more rows that change the novelty
+model over phi(s) (:mod:`sb3_latent_bonus.novelty`). ``run.py``, ``exploration.py``, the benchmark and the CLI only look names up here, so a
 new method is one new row.
 """
 
@@ -38,13 +39,17 @@ class Method:
 
     :param name: the name used by the CLI, configs and run ids.
     :param summary: one line for help texts and tables.
-    :param feature: phi for a state bonus (a VAE over phi(s), refit every rollout), or ``None``.
+    :param feature: phi for a state bonus (a novelty model over phi(s), refit every rollout), or
+        ``None``.
+    :param density: the novelty model over phi(s): ``"vae"`` (the paper's), ``"rnd"`` or ``"re3"``
+        (:mod:`sb3_latent_bonus.novelty`).
     :param action_entropy: a ``-beta log pi(a|s)`` reward bonus instead (``entropy_beta``).
     """
 
     name: str
     summary: str
     feature: FeatureChoice | None = None
+    density: str = "vae"
     action_entropy: bool = False
 
     @property
@@ -54,7 +59,7 @@ class Method:
 
     @property
     def state_bonus(self) -> bool:
-        """True for the methods with a VAE bonus over phi(s)."""
+        """True for the methods with a state bonus (a novelty model over phi(s))."""
         return self.feature is not None
 
     def apply(
@@ -74,7 +79,7 @@ class Method:
                 encoder=self.feature(encoder, layout),
                 beta=beta,
                 success_threshold=success_threshold,
-                **bonus_kwargs,
+                **{"density": self.density, **bonus_kwargs},
             )
             return Setup(wrapped, [VAERetrainCallback()])
         if self.action_entropy:
@@ -98,6 +103,13 @@ METHODS: dict[str, Method] = {
         Method("full", "a VAE bonus over the full state", feature=lambda e, lay: None),
         Method("action_entropy", "a -beta log pi(a|s) reward bonus (every algorithm)", action_entropy=True),
         Method("none", "no bonus"),
+        Method("rnd", "RND (Burda et al., 2018) over the full state", feature=lambda e, lay: None, density="rnd"),
+        Method(
+            "re3",
+            "RE3 (Seo et al., 2021): k-NN distance over a random encoder of the full state",
+            feature=lambda e, lay: None,
+            density="re3",
+        ),
     )
 }
 
