@@ -69,7 +69,8 @@ class RNDNovelty:
     :param hidden: hidden layer sizes of target and predictor.
     :param activation: ``"relu"``, ``"tanh"`` or ``"elu"``.
     :param lr: the predictor's Adam learning rate.
-    :param epochs: passes over the rollout per ``fit``.
+    :param epochs: passes over the rollout per ``fit`` (1: CleanRL's RND trains on a quarter of
+        each rollout in 4 epochs, the same number of samples).
     :param batch_size: minibatch size of ``fit``.
     :param obs_clip: normalised inputs are clipped to ``[-obs_clip, obs_clip]``.
     :param seed: seeds both networks' initial weights and the minibatch order.
@@ -84,7 +85,7 @@ class RNDNovelty:
         hidden: tuple[int, ...] = (64, 64),
         activation: str = "relu",
         lr: float = 1e-3,
-        epochs: int = 3,
+        epochs: int = 1,
         batch_size: int = 256,
         obs_clip: float = 5.0,
         seed: int = 0,
@@ -211,9 +212,10 @@ class RNDNovelty:
         )
 
 
-def kth_neighbour_distances(y: np.ndarray, k: int, chunk: int = 1024) -> np.ndarray:
-    """Euclidean distance from each row of ``y`` to its ``k``-th nearest other row, in chunks of
-    ``chunk`` rows (memory ``chunk * n``).
+def kth_neighbour_distances(y: np.ndarray, k: int, chunk: int = 2048) -> np.ndarray:
+    """Euclidean distance from each row of ``y`` to its ``k``-th nearest other row, float64 of
+    float32 arithmetic (torch's ``cdist`` and ``topk``), ``chunk`` rows at a time (memory
+    ``chunk * n``).
 
     >>> kth_neighbour_distances(np.array([[0.0], [1.0], [3.0]]), k=1).tolist()
     [1.0, 1.0, 2.0]
@@ -221,15 +223,14 @@ def kth_neighbour_distances(y: np.ndarray, k: int, chunk: int = 1024) -> np.ndar
     n = len(y)
     if n <= k:
         raise ValueError(f"the k-th nearest neighbour needs more than k={k} rows, got {n}")
-    sq = (y * y).sum(1)
+    x = torch.from_numpy(np.ascontiguousarray(y, dtype=np.float32))
     out = np.empty(n)
-    for start in range(0, n, chunk):
-        block = y[start : start + chunk]
-        d2 = sq[start : start + chunk, None] + sq[None, :] - 2.0 * block @ y.T
-        np.maximum(d2, 0.0, out=d2)
-        rows = np.arange(len(block))
-        d2[rows, start + rows] = np.inf  # a row is not its own neighbour
-        out[start : start + len(block)] = np.sqrt(np.partition(d2, k - 1, axis=1)[:, k - 1])
+    with torch.no_grad():
+        for start in range(0, n, chunk):
+            d = torch.cdist(x[start : start + chunk], x)
+            rows = torch.arange(len(d))
+            d[rows, start + rows] = float("inf")  # a row is not its own neighbour
+            out[start : start + len(d)] = torch.topk(d, k, dim=1, largest=False).values[:, -1].numpy()
     return out
 
 
@@ -280,6 +281,7 @@ class RE3Novelty:
         self.input_dim, self.k = input_dim, k
         self.encoder = NumpyMLP([input_dim, *hidden, embedding_dim], activation, np.random.default_rng(seed))
         self.n_fits = 0
+        self._last: tuple[np.ndarray, np.ndarray] | None = None  # the last batch scored and its scores
 
     def fit(self, z: np.ndarray, epochs: int | None = None) -> float:
         """Nothing to learn (the encoder is fixed); counts the rollout. Returns ``nan``."""
@@ -292,13 +294,18 @@ class RE3Novelty:
         """``log(1 + distance to the k-th nearest neighbour)`` of each row's embedding among the
         rows of ``z``."""
         z = _check_input(z, self.input_dim)
+        last = self._last
+        if last is not None and last[0].shape == z.shape and np.array_equal(last[0], z):
+            return last[1].copy()  # the refit's normaliser asks again for the rollout just scored
         if len(z) <= self.k:
             raise ValueError(
                 f"RE3 scores each state against the others of its rollout and needs more than k={self.k} "
                 f"rows, got {len(z)}: use VecLatentEntropyBonus with VAERetrainCallback on an on-policy "
                 "algorithm (rollout scoring), not per-step scoring"
             )
-        return np.log1p(kth_neighbour_distances(self.encoder(z), self.k))
+        scores = np.log1p(kth_neighbour_distances(self.encoder(z), self.k))
+        self._last = (z.copy(), scores.copy())
+        return scores
 
     def state_dict(self) -> dict[str, Any]:
         """The encoder's weights and plain values."""
