@@ -82,7 +82,8 @@ def main() -> None:
     BonusModel.bonus = _timed("scoring", BonusModel.bonus)  # type: ignore[method-assign]
     BonusModel.fit = _timed("refit", BonusModel.fit)  # type: ignore[method-assign]
     print(f"{args.steps} steps x 8 envs, {args.repeats} repeats, arms interleaved with plain")
-    print(f"{'algo':5s} {'arm':7s} {'plain s':>8s} {'arm s':>8s} {'ratio':>6s} {'median':>6s} {'scoring':>8s} {'refit':>7s}")
+    header = ("algo", "arm", "plain s", "arm s", "ratio", "median", "scoring", "refit")
+    print("{:5s} {:7s} {:>8s} {:>8s} {:>6s} {:>6s} {:>8s} {:>7s}".format(*header))
     for algo in args.algos.split(","):
         plain: list[float] = []
         times: dict[str, list[float]] = defaultdict(list)

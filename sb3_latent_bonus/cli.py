@@ -262,12 +262,31 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    """The whole method at small scale: prior tasks -> encoder -> ours vs oracle vs full state."""
+    """The whole method at small scale: prior tasks -> encoder -> ours vs oracle vs full state,
+    then the paper's Appendix C with that encoder: where a bonus over z, over o_0 and over the
+    full state take the pusher and the object when the bonus is the only reward."""
+    from sb3_latent_bonus.experiments.exploration import run_exploration
+
     args.preset, args.config, args.backend, args.address = "quick", None, "process", None
     t0 = time.perf_counter()
     code = cmd_benchmark(args)
+    if code != 0:
+        return code
+    task = task_split(0, 1).new[0]
+    print(
+        f"[explore] pure exploration on task {task}: a bonus over z, o_0 and the full state, {args.explore_steps} steps"
+    )
+    out = Path(args.out) / "explore"
+    result = run_exploration(
+        out, task, args.explore_steps, encoder=str(Path(args.out) / "encoder.pt"), episodes=args.explore_episodes
+    )
+    for m, st in result["methods"].items():
+        print(
+            f"[explore] {m:7s} object moved in {st['object_moved_fraction']:6.1%} of {args.explore_episodes} episodes"
+        )
+    print(f"figure: {result['figure']}")
     print(f"demo finished in {time.perf_counter() - t0:.0f} s")
-    return code
+    return 0
 
 
 def cmd_explore(args: argparse.Namespace) -> int:
@@ -446,6 +465,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--out", default="runs/demo", help="output folder (default: runs/demo)")
     demo.add_argument("--jobs", type=_positive_int, default=None, help="parallel runs (default: CPU count)")
+    demo.add_argument(
+        "--explore-steps",
+        type=_positive_int,
+        default=100_000,
+        help="training steps of each pure-exploration policy (default: 100000)",
+    )
+    demo.add_argument(
+        "--explore-episodes", type=_positive_int, default=100, help="trajectories per policy (default: 100)"
+    )
     demo.set_defaults(func=cmd_demo)
     return parser
 

@@ -170,3 +170,28 @@ def test_validation_grids_use_validation_task_ids() -> None:
     assert [s.task_id for s in specs] == [2_000_000, 2_000_001]
     with pytest.raises(ValueError, match="task_set must be one of"):
         replace(TINY, task_set="test")
+
+
+def test_demo_runs_the_grid_then_the_exploration_study(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from sb3_latent_bonus.experiments import benchmark
+
+    monkeypatch.setitem(benchmark.PRESETS, "quick", replace(TINY, seeds=1))
+    args = [
+        "demo",
+        "--out",
+        str(tmp_path / "demo"),
+        "--jobs",
+        "1",
+        "--explore-steps",
+        "2048",
+        "--explore-episodes",
+        "2",
+    ]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "object moved in" in out and "demo finished" in out
+    explored = json.loads((tmp_path / "demo" / "explore" / "exploration.json").read_text())
+    assert set(explored["methods"]) == {"oracle", "latent", "full"} and explored["episodes"] == 2
+    assert (tmp_path / "demo" / "table.md").exists() and (tmp_path / "demo" / "explore" / "exploration.png").exists()

@@ -3,8 +3,8 @@ algorithm's arguments.
 
 The paper's five methods share one code path; the state bonuses differ only in the feature map
 phi(s). The bonuses users pick instead, RND and RE3, are two more rows that change the novelty
-model over phi(s) (:mod:`sb3_latent_bonus.novelty`). ``run.py``, ``exploration.py``, the benchmark and the CLI only look names up here, so a
-new method is one new row.
+model over phi(s) (:mod:`sb3_latent_bonus.novelty`). ``run.py``, ``exploration.py``, the
+benchmark and the CLI only look names up here, so a new method is one new row.
 """
 
 from __future__ import annotations
