@@ -1,4 +1,5 @@
-"""Does the faster run learn as well? Learning curves of runs under different per-run settings.
+"""Does a setting learn as well (throughput) or better (conversion)? Learning curves of runs
+under different per-run settings, with a table of their final success.
 
     python benchmarks/throughput_validation.py --png docs/_static/throughput_validation_trpo.png \\
         --title "TRPO, latent, validation task 2,000,001" \\
@@ -52,6 +53,7 @@ def summary(runs: list[dict[str, Any]]) -> dict[str, Any]:
         "mean_final_success": float(np.mean([r["final_success"] for r in runs])),
         "per_run": [round(float(r["final_success"]), 2) for r in by_seed],
         "ever_succeeded": float(np.mean([r["steps_to_first_success"] is not None for r in runs])),
+        "solved": float(np.mean([r["final_success"] >= 0.8 for r in runs])),
         "median_steps_to_first_success": float(np.median(first)),
     }
 
@@ -86,14 +88,14 @@ def main() -> None:
     fig.suptitle(f"{args.title} (mean, 95% bootstrap band)", fontsize=10)
     png = save_figure(fig, args.png)
     header = ["settings", "runs", "mean final success", "final success per run", "ever succeeded"]
-    header.append("median steps to first success")
+    header += ["median steps to first success", "solved (>= 0.8)"]
     print("| " + " | ".join(header) + " |")
-    print("|---|---|---|---|---|---|")
+    print("|" + "---|" * len(header))
     for label, s in rows:
         per_run = " ".join(f"{v:.2f}" for v in s["per_run"])
         print(
             f"| {label} | {s['runs']} | {s['mean_final_success']:.2f} | {per_run} | {s['ever_succeeded']:.0%} "
-            f"| {s['median_steps_to_first_success']:,.0f} |"
+            f"| {s['median_steps_to_first_success']:,.0f} | {s['solved']:.0%} |"
         )
     print(f"figure: {png}")
 
