@@ -195,3 +195,13 @@ def test_demo_runs_the_grid_then_the_exploration_study(
     explored = json.loads((tmp_path / "demo" / "explore" / "exploration.json").read_text())
     assert set(explored["methods"]) == {"oracle", "latent", "full"} and explored["episodes"] == 2
     assert (tmp_path / "demo" / "table.md").exists() and (tmp_path / "demo" / "explore" / "exploration.png").exists()
+
+
+@pytest.mark.parametrize(
+    "path", sorted(Path(__file__).resolve().parents[1].glob("examples/**/*.yaml")), ids=lambda p: p.name
+)
+def test_every_example_config_is_a_valid_grid(path: Path) -> None:
+    import yaml
+
+    config = config_with("paper", yaml.safe_load(path.read_text()))
+    assert config.n_new >= 1 and set(config.methods) <= set(METHODS)
