@@ -1,6 +1,6 @@
-"""The bonus model: feature map + density + beta schedule + normalisation.
+"""The bonus model: feature map + novelty model (VAE, RND or RE3) + beta schedule + normalisation.
 
-One seam carries the paper's five methods: the wrappers only ask a :class:`BonusModel` for the
+One seam carries the paper's five methods and RND and RE3: the wrappers only ask a :class:`BonusModel` for the
 bonuses of a batch of raw observations; the callback only asks it to fit the latents it saw.
 Episodes, success and the switch-off rule belong to the wrappers
 (:mod:`sb3_latent_bonus.episodes`); beta schedules to :mod:`sb3_latent_bonus.schedules`.
@@ -336,6 +336,8 @@ class BonusModel:
             refit_warning_steps=state["refit_warning_steps"],
         )
         n = state["normalizer"]
+        if not all(math.isfinite(float(n[k])) for k in ("mean", "var", "count")):
+            raise ValueError("the stored bonus normaliser holds NaN or inf: the bonus file is corrupt")
         model.normalizer.mean = np.asarray(n["mean"], dtype=np.float64)
         model.normalizer.var = np.asarray(n["var"], dtype=np.float64)
         model.normalizer.count = float(n["count"])

@@ -106,6 +106,12 @@ class VAERetrainCallback(BaseCallback):
     def _init_callback(self) -> None:
         if self.training_env is None:
             raise ValueError("VAERetrainCallback needs a model with a training env")
+        if not isinstance(self.model, OnPolicyAlgorithm):
+            raise ValueError(
+                f"VAERetrainCallback supports on-policy algorithms (PPO, A2C, TRPO), got {type(self.model).__name__}: "
+                "an off-policy algorithm ends a 'rollout' every train_freq steps, so the VAE would be refit on a "
+                "handful of latents and a beta schedule would run out within a few hundred steps"
+            )
         wrappers = find_bonus_wrappers(self.training_env)
         self.groups = _by_model(wrappers)
         buffer = getattr(self.model, "rollout_buffer", None)

@@ -418,7 +418,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--preset",
         choices=list(PRESETS),
         default="quick",
-        help="quick: minutes (default); paper: TRPO, 10 tasks x 5 seeds x 5 methods, about 1 h 15 min on 2 cores; "
+        help="quick: minutes (default); paper: TRPO, 10 tasks x 5 seeds x 7 methods, about 2 h 10 min on 2 cores; "
         "paper-ppo: the same grid with PPO",
     )
     bench.add_argument("--config", default=None, help="YAML or JSON file of settings (override the preset)")

@@ -245,6 +245,10 @@ class VAEDensity:
             for a, t in zip(dst, src):
                 a[...] = t.numpy()
         vae.log_std[...] = state["log_std"].numpy()
+        if not all(np.isfinite(a).all() for a in (*vae.encoder.params, *vae.decoder.params, vae.log_std)):
+            raise ValueError(
+                "the stored VAE weights contain NaN or inf: the bonus file is corrupt (re-train or re-save it)"
+            )
         vae.optimizer.t = int(state["adam"]["t"])
         vae.optimizer.m[...] = state["adam"]["m"].numpy()
         vae.optimizer.v[...] = state["adam"]["v"].numpy()

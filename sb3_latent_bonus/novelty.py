@@ -58,6 +58,10 @@ def _load_into(dst: list[np.ndarray], src: list[torch.Tensor], what: str) -> Non
         raise ValueError(f"{what} state does not match its config (layer shapes)")
     for a, t in zip(dst, src):
         a[...] = t.numpy()
+    if not all(np.isfinite(a).all() for a in dst):
+        raise ValueError(
+            f"the stored {what} weights contain NaN or inf: the bonus file is corrupt (re-train or re-save it)"
+        )
 
 
 class RNDNovelty:

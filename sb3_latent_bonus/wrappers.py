@@ -3,7 +3,8 @@
 Both add ``beta * bonus`` to the reward the moment a step happens, so the bonus is in the
 reward SB3 stores in its rollout buffer (SB3 computes returns and advantages before any
 ``on_rollout_end`` callback could change rewards), the time-limit bootstrap SB3 adds later
-stays right, and every algorithm, on- or off-policy, picks it up.
+stays right, and every on-policy algorithm picks it up (``VAERetrainCallback`` refuses
+off-policy ones: their rollouts are a few steps long).
 """
 
 from __future__ import annotations
@@ -51,6 +52,15 @@ def make_feature_map(encoder: EncoderSpec) -> FeatureMap:
     raise ValueError(
         f"encoder must be a path, a FeatureMap, a slice or list of indices, or None, got {type(encoder).__name__}"
     )
+
+
+def _check_rewards(rewards: np.ndarray) -> None:
+    if not np.isfinite(rewards).all():
+        raise ValueError(
+            f"the environment returned a non-finite reward ({rewards[~np.isfinite(rewards)][0]}) at env "
+            f"{int(np.flatnonzero(~np.isfinite(rewards))[0])}; the bonus wrapper refuses it before it reaches the "
+            "learner (fix the env's reward, or clip it in a wrapper below the bonus wrapper)"
+        )
 
 
 def _build_model(
@@ -150,8 +160,9 @@ class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
-        bonus = float(self.bonus_model.bonus(np.asarray(obs)[None])[0])
         extrinsic = float(reward)
+        _check_rewards(np.array([extrinsic]))
+        bonus = float(self.bonus_model.bonus(np.asarray(obs)[None])[0])
         info["extrinsic_reward"] = extrinsic
         info["exploration_bonus"] = bonus
         self.episodes.step(np.array([extrinsic]))
@@ -266,6 +277,7 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
                 produced[i] = terminal
         model = self.bonus_model
         extrinsic = np.asarray(rewards, dtype=np.float64)
+        _check_rewards(extrinsic)
         for info, r in zip(infos, extrinsic.tolist()):
             info["extrinsic_reward"] = r
         if self.deferred:

@@ -223,3 +223,19 @@ def test_refit_normaliser_uses_the_last_refits_spread_only() -> None:
 def test_bad_normalize_names_the_parameter() -> None:
     with pytest.raises(ValueError, match="normalize must be True, False, 'running' or 'refit'"):
         BonusModel(SliceFeatures([0]), normalize="per-step")
+
+
+@pytest.mark.parametrize("density", ["vae", "rnd"])
+def test_a_bonus_file_with_nan_weights_is_refused_on_load(density: str, tmp_path: object) -> None:
+    import torch
+
+    model = _fitted_model(density=density)
+    state = model.state_dict()
+    key = "encoder" if density == "vae" else "predictor"
+    state["density"][key][0][0, 0] = torch.nan
+    with pytest.raises(ValueError, match="weights contain NaN or inf: the bonus file is corrupt"):
+        BonusModel.from_state_dict(state)
+    state = _fitted_model().state_dict()
+    state["normalizer"]["var"] = float("nan")
+    with pytest.raises(ValueError, match="normaliser holds NaN or inf"):
+        BonusModel.from_state_dict(state)

@@ -108,23 +108,15 @@ def test_gym_wrapper_in_subprocess_workers_is_refused_with_advice() -> None:
         venv.close()
 
 
-def test_rollout_scoring_needs_an_on_policy_algorithm() -> None:
+@pytest.mark.parametrize("scoring", ["auto", "step", "rollout"])
+def test_off_policy_algorithms_are_refused_clearly(scoring: str) -> None:
     from stable_baselines3 import SAC
 
-    venv = VecLatentEntropyBonus(DummyVecEnv([CounterEnv]), beta=0.1, scoring="rollout")
-    algo = SAC("MlpPolicy", venv, learning_starts=5, seed=0, device="cpu")
-    with pytest.raises(ValueError, match=r"scoring='rollout'\) needs an on-policy algorithm"):
-        algo.learn(10, callback=VAERetrainCallback())
-
-
-def test_off_policy_algorithms_get_the_per_step_bonus() -> None:
-    from stable_baselines3 import SAC
-
-    venv = VecLatentEntropyBonus(DummyVecEnv([CounterEnv]), beta=0.1)
+    venv = VecLatentEntropyBonus(DummyVecEnv([CounterEnv]), beta=0.1, scoring=scoring)
     algo = SAC("MlpPolicy", venv, learning_starts=5, train_freq=5, seed=0, device="cpu")
-    algo.learn(30, callback=VAERetrainCallback())
-    assert not venv.deferred
-    assert venv.bonus_model.iteration >= 2  # SAC's collect_rollouts also ends rollouts
+    with pytest.raises(ValueError, match=r"supports on-policy algorithms \(PPO, A2C, TRPO\), got SAC"):
+        algo.learn(30, callback=VAERetrainCallback())
+    assert venv.bonus_model.iteration == 0
 
 
 def test_save_load_resume_continues_with_the_same_bonus(tmp_path: Path) -> None:

@@ -173,3 +173,20 @@ def test_a_second_bonus_wrapper_is_refused() -> None:
     once = VecLatentEntropyBonus(DummyVecEnv([CounterEnv]), beta=0.1)
     with pytest.raises(ValueError, match="already has a VecLatentEntropyBonus"):
         VecLatentEntropyBonus(once, beta=0.1)
+
+
+def test_non_finite_rewards_from_the_env_are_refused_by_both_wrappers() -> None:
+    from toy_envs import NaNRewardEnv
+
+    env = LatentEntropyBonusWrapper(NaNRewardEnv(), encoder=None)
+    env.reset(seed=0)
+    env.step(np.zeros(1))
+    env.step(np.zeros(1))
+    with pytest.raises(ValueError, match="non-finite reward"):
+        env.step(np.zeros(1))  # the rewarded step (3)
+    venv = VecLatentEntropyBonus(DummyVecEnv([NaNRewardEnv, CounterEnv]), encoder=None)
+    venv.reset()
+    for _ in range(2):
+        venv.step(np.zeros((2, 1)))
+    with pytest.raises(ValueError, match=r"non-finite reward \(nan\) at env 0"):
+        venv.step(np.zeros((2, 1)))

@@ -60,3 +60,11 @@ class DictEnv(gym.Env[dict, np.ndarray]):
 
     def step(self, action: np.ndarray) -> tuple[dict, float, bool, bool, dict]:
         return {"a": np.zeros(2, np.float32)}, 0.0, False, False, {}
+
+
+class NaNRewardEnv(CounterEnv):
+    """A CounterEnv whose rewarded step returns a NaN reward."""
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        obs, reward, terminated, truncated, info = super().step(action)
+        return obs, (float("nan") if reward > 0 else reward), terminated, truncated, info

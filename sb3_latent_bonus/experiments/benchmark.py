@@ -2,7 +2,7 @@
 held-out new tasks x seeds -> aggregate table, JSON and figures.
 
 Presets (``PRESETS``): ``quick`` (minutes; the demo and CI use it), ``paper`` (TRPO, 10 new
-tasks, 5 seeds, all five methods) and ``paper-ppo`` (the same grid with PPO). Runs execute in
+tasks, 5 seeds, all seven methods) and ``paper-ppo`` (the same grid with PPO). Runs execute in
 parallel processes or as Ray tasks (:mod:`sb3_latent_bonus.backends`); a run whose folder
 holds results is never redone, so a long preset can be completed over several sittings.
 """
