@@ -489,6 +489,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (CLIError, ValueError, FileNotFoundError) as exc:
         print(f"sb3-latent-bonus {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except (FileExistsError, NotADirectoryError, IsADirectoryError, PermissionError) as exc:
+        # e.g. --out names a file where a folder must go: say which path, not a traceback
+        where = f": {exc.filename}" if exc.filename else ""
+        print(
+            f"sb3-latent-bonus {args.command}: error: {exc.strerror or exc}{where} (check --out and the paths given)",
+            file=sys.stderr,
+        )
+        return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

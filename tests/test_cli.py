@@ -140,3 +140,28 @@ def test_train_with_a_preset_runs_exactly_that_presets_run(tmp_path: Path) -> No
     expected["total_steps"] = 2048
     assert config == json.loads(json.dumps(expected))
     assert config["success_threshold"] == 0.1 and config["n_envs"] == 8
+
+
+def test_out_pointing_at_a_file_is_one_line_not_a_traceback(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("mine")
+    assert main(["collect", "--out", str(blocker / "prior"), "--tasks", "1", "--steps", "200", "--jobs", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sb3-latent-bonus collect: error:") and "file.txt" in err and "Traceback" not in err
+    assert blocker.read_text() == "mine"
+
+
+def test_collect_never_deletes_a_users_files_and_refuses_other_steps(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    task = tmp_path / "prior" / "task_0"
+    task.mkdir(parents=True)
+    (task / "notes.txt").write_text("mine")
+    assert main(["collect", "--out", str(tmp_path / "prior"), "--tasks", "1", "--steps", "200", "--jobs", "1"]) == 2
+    assert "did not write (notes.txt)" in capsys.readouterr().err and (task / "notes.txt").read_text() == "mine"
+    (task / "notes.txt").unlink()
+    (task / "chunk_00000.npz").write_bytes(b"half")  # what a killed logger leaves: cleared and redone
+    assert main(["collect", "--out", str(tmp_path / "prior"), "--tasks", "1", "--steps", "200", "--jobs", "1"]) == 0
+    capsys.readouterr()
+    assert main(["collect", "--out", str(tmp_path / "prior"), "--tasks", "1", "--steps", "400", "--jobs", "1"]) == 2
+    assert "collected for 200 steps, not the 400 asked for" in capsys.readouterr().err

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -124,7 +125,9 @@ def collect_task_scripted(
         task_id,
         env.observation_space.shape,  # type: ignore[arg-type]
         1,
-        metadata=pusher_log_metadata(env.layout, method="scripted", noise=noise, env_kwargs=kwargs),
+        metadata=pusher_log_metadata(
+            env.layout, method="scripted", noise=noise, env_kwargs=kwargs, requested_steps=steps
+        ),
     )
     writer.start_episodes()
     for step in scripted_rollout(env, steps, noise, seed, max_episode_steps):
@@ -170,7 +173,9 @@ def collect_task_ppo(
         path,
         task_id,
         reward_key="task_reward",
-        metadata=pusher_log_metadata(layout, method="ppo", shaping_scale=shaping_scale, env_kwargs=kwargs),
+        metadata=pusher_log_metadata(
+            layout, method="ppo", shaping_scale=shaping_scale, env_kwargs=kwargs, requested_steps=steps
+        ),
     )
     model.learn(steps, callback=logger)
     venv.close()
@@ -182,6 +187,20 @@ def _collect_one(method: str, path: str, task_id: int, steps: int, seed: int, kw
     if method == "scripted":
         return collect_task_scripted(path, task_id, steps, seed=seed, **kwargs)
     return collect_task_ppo(path, task_id, steps, seed=seed, **kwargs)
+
+
+def _clear_interrupted_log(path: Path) -> None:
+    """Delete what a killed logger left in ``path`` (its manifest, chunks and temporary files),
+    refusing if the folder holds anything else: never delete what the package did not write."""
+    ours = [f for f in path.iterdir() if re.fullmatch(r"manifest\.json|chunk_\d+\.npz|\..+\.tmp", f.name)]
+    foreign = sorted(f.name for f in path.iterdir() if f not in ours)
+    if foreign:
+        raise ValueError(
+            f"{path} holds files this package did not write ({', '.join(foreign[:3])}"
+            f"{', ...' if len(foreign) > 3 else ''}) and no complete log; move them or use another --out"
+        )
+    for f in ours:
+        f.unlink()
 
 
 def collect_prior_tasks(
@@ -221,14 +240,19 @@ def collect_prior_tasks(
         manifest = path / "manifest.json"
         if manifest.exists() and json.loads(manifest.read_text()).get("complete"):
             log = load_task_log(path)
+            asked = log.metadata.get("requested_steps")  # logs before 0.3 do not say: compare the steps
+            if (asked is not None and asked != steps) or (asked is None and log.n_steps < steps):
+                raise ValueError(
+                    f"{path} holds a complete log collected for {asked or log.n_steps} steps, not the {steps} "
+                    "asked for; use another --out (or --steps), or delete that folder to collect it again"
+                )
             result = CollectResult(task_id, str(path), log.n_steps, log.rewarded_fraction, 0.0)
             results.append(result)
             if progress:
                 progress(result)
             continue
         if path.exists():
-            for f in path.iterdir():  # an interrupted log: start it again
-                f.unlink()
+            _clear_interrupted_log(path)
         todo.append((method, str(path), task_id, steps, seed + i, method_kwargs))
 
     def done(result: CollectResult) -> None:
