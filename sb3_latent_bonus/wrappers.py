@@ -149,6 +149,11 @@ class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
         success_gate: SuccessGate | None = None,
         **bonus_kwargs: Any,
     ) -> None:
+        if is_wrapped(env, LatentEntropyBonusWrapper):
+            raise ValueError(
+                "env already has a LatentEntropyBonusWrapper: two bonus wrappers would both add their bonus; "
+                "wrap the env once (combine feature maps into one FeatureMap if you need both)"
+            )
         if monitor and not is_wrapped(env, Monitor):
             env = Monitor(env)
         super().__init__(env)
@@ -234,9 +239,10 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
                 "use VecNormalize(VecLatentEntropyBonus(venv, ...)) instead of "
                 "VecLatentEntropyBonus(VecNormalize(venv), ...)"
             )
-        if is_vecenv_wrapped(venv, VecLatentEntropyBonus):
+        if is_vecenv_wrapped(venv, VecLatentEntropyBonus) or any(venv.env_is_wrapped(LatentEntropyBonusWrapper)):
             raise ValueError(
-                "venv already has a VecLatentEntropyBonus: two bonus wrappers would both add their bonus; "
+                "venv already has a bonus wrapper (VecLatentEntropyBonus, or LatentEntropyBonusWrapper inside "
+                "its envs): two bonus wrappers would both add their bonus; "
                 "wrap the VecEnv once (combine feature maps into one FeatureMap if you need both)"
             )
         super().__init__(venv)

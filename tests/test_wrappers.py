@@ -171,8 +171,13 @@ def test_rollout_k_is_scored_by_the_vae_fitted_on_rollout_k_minus_1(scoring: str
 
 def test_a_second_bonus_wrapper_is_refused() -> None:
     once = VecLatentEntropyBonus(DummyVecEnv([CounterEnv]), beta=0.1)
-    with pytest.raises(ValueError, match="already has a VecLatentEntropyBonus"):
+    with pytest.raises(ValueError, match=r"already has a bonus wrapper \(VecLatentEntropyBonus"):
         VecLatentEntropyBonus(once, beta=0.1)
+    gym_once = LatentEntropyBonusWrapper(CounterEnv(), encoder=None)
+    with pytest.raises(ValueError, match="already has a LatentEntropyBonusWrapper"):
+        LatentEntropyBonusWrapper(gym_once, encoder=None)
+    with pytest.raises(ValueError, match="LatentEntropyBonusWrapper inside its envs"):
+        VecLatentEntropyBonus(DummyVecEnv([lambda: LatentEntropyBonusWrapper(CounterEnv(), encoder=None)]))
 
 
 def test_non_finite_rewards_from_the_env_are_refused_by_both_wrappers() -> None:
