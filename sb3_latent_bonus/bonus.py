@@ -224,6 +224,18 @@ class BonusModel:
         for the next refit and the bonuses counted in :attr:`stats`.
         """
         obs = np.asarray(obs)
+        if obs.dtype.kind not in "fiub":
+            raise ValueError(
+                f"observations must be numeric arrays, got dtype {obs.dtype}; a FeatureMap written for these "
+                "observations must turn them into numbers first (BonusModel(feature_map=...))"
+            )
+        needed = self.feature_map.input_dim
+        if needed is not None and (obs.ndim != 2 or obs.shape[1] != needed):
+            raise ValueError(
+                f"observations have shape {obs.shape[1:] if obs.ndim > 1 else obs.shape} but "
+                f"{type(self.feature_map).__name__} reads {needed} values each; does the env return "
+                "observations of its declared observation_space?"
+            )
         check_finite(obs, "observation")
         z = self.feature_map(obs)
         density = self._density

@@ -24,6 +24,8 @@ from __future__ import annotations
 import io
 import json
 import time
+import warnings
+import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -291,7 +293,33 @@ def read_manifest(path: str | Path) -> dict[str, Any]:
         raise FormatError(
             f"{file} has format version {manifest.get('format_version')!r}; this release reads {LOG_FORMAT_VERSION}"
         )
+    _check_manifest(manifest, file)
     return manifest
+
+
+def _check_manifest(manifest: dict[str, Any], file: Path) -> None:
+    """Refuse a manifest whose fields are missing, mistyped or disagree with each other."""
+    missing = [k for k in ("task_id", "obs_shape", "chunks", "n_steps", "n_rewarded") if k not in manifest]
+    if missing:
+        raise FormatError(f"{file} lacks {missing}: the manifest is incomplete or hand-edited")
+    shape, chunks = manifest["obs_shape"], manifest["chunks"]
+    if not (isinstance(shape, list) and shape and all(isinstance(d, int) and d > 0 for d in shape)):
+        raise FormatError(f"{file}: obs_shape must be a list of positive ints, got {shape!r}")
+    if not isinstance(chunks, list):
+        raise FormatError(f"{file}: chunks must be a list, got {type(chunks).__name__}")
+    for chunk in chunks:
+        ok = isinstance(chunk, dict) and {"file", "n_steps", "n_rewarded"} <= set(chunk)
+        name = chunk.get("file") if isinstance(chunk, dict) else None
+        if not ok or not isinstance(name, str) or Path(name).name != name or name in ("", ".", ".."):
+            raise FormatError(f"{file}: a chunk entry must name a file inside the log folder, got {chunk!r}")
+        if not (isinstance(chunk["n_steps"], int) and chunk["n_steps"] >= 0):
+            raise FormatError(f"{file}: chunk {name} has n_steps {chunk['n_steps']!r}")
+    for total, key in (("n_steps", "n_steps"), ("n_rewarded", "n_rewarded")):
+        if manifest[total] != sum(c[key] for c in chunks):
+            raise FormatError(
+                f"{file}: {total} is {manifest[total]} but its chunks hold {sum(c[key] for c in chunks)}; "
+                "the manifest was edited or its chunks changed"
+            )
 
 
 @dataclass(frozen=True)
@@ -328,11 +356,30 @@ def load_task_log(path: str | Path) -> TaskLog:
     path = Path(path)
     manifest = read_manifest(path)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("obs", "reward", "episode", "terminated", "truncated")}
-    for chunk in manifest["chunks"]:
-        with np.load(path / chunk["file"], allow_pickle=False) as data:
-            for key in parts:
-                parts[key].append(data[key])
     shape = tuple(manifest["obs_shape"])
+    if not manifest.get("complete", False):
+        warnings.warn(
+            f"{path} is an incomplete log (its logger was stopped before close()): reading its "
+            f"{len(manifest['chunks'])} finished chunks, {manifest['n_steps']} steps",
+            stacklevel=2,
+        )
+    for chunk in manifest["chunks"]:
+        chunk_file = path / chunk["file"]
+        try:
+            with np.load(chunk_file, allow_pickle=False) as data:
+                arrays = {key: data[key] for key in parts}
+        except FileNotFoundError:
+            raise FormatError(f"{chunk_file} is listed in the manifest but missing") from None
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile, EOFError) as exc:
+            raise FormatError(f"{chunk_file} is not a readable log chunk ({type(exc).__name__}: {exc})") from None
+        lengths = {key: len(a) for key, a in arrays.items()}
+        if set(lengths.values()) != {chunk["n_steps"]} or arrays["obs"].shape[1:] != shape:
+            raise FormatError(
+                f"{chunk_file} holds arrays of lengths {lengths} and observations of shape {arrays['obs'].shape[1:]}; "
+                f"the manifest says {chunk['n_steps']} steps of shape {shape}"
+            )
+        for key in parts:
+            parts[key].append(arrays[key])
     metadata = dict(manifest.get("metadata") or {})
     if not manifest["chunks"]:
         return TaskLog(

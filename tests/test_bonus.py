@@ -239,3 +239,14 @@ def test_a_bonus_file_with_nan_weights_is_refused_on_load(density: str, tmp_path
     state["normalizer"]["var"] = float("nan")
     with pytest.raises(ValueError, match="normaliser holds NaN or inf"):
         BonusModel.from_state_dict(state)
+
+
+def test_observations_of_the_wrong_size_or_type_get_a_clear_error() -> None:
+    model = _fitted_model()  # SliceFeatures([0, 1]) over 3-value observations (obs_dim unknown)
+    with pytest.raises(ValueError, match="observations must be numeric arrays, got dtype <U1"):
+        model.bonus(np.array([["a", "b", "c"]]))
+    with pytest.raises(ValueError, match="observations must be numeric arrays, got dtype object"):
+        model.bonus(np.array([[None, 1.0, 2.0]], dtype=object))
+    sized = BonusModel(IdentityFeatures(18))
+    with pytest.raises(ValueError, match=r"observations have shape \(16,\) but IdentityFeatures reads 18 values"):
+        sized.bonus(np.zeros((4, 16)))

@@ -76,7 +76,8 @@ def test_a_crash_mid_chunk_leaves_earlier_chunks_loadable(tmp_path: Path) -> Non
         writer.add(np.full((1, 2), i), np.array([i % 2]), np.array([False]), np.array([False]))
     # simulated crash: the process dies with 2 steps buffered and a half-written temporary file
     (tmp_path / "t" / ".chunk_00002.npz.tmp").write_bytes(b"partial")
-    log = load_task_log(tmp_path / "t")
+    with pytest.warns(UserWarning, match=r"incomplete log .* 2 finished chunks, 8 steps"):
+        log = load_task_log(tmp_path / "t")
     assert log.n_steps == 8
     np.testing.assert_array_equal(log.obs[:, 0], np.arange(8))
     assert not read_manifest(tmp_path / "t")["complete"]
@@ -157,3 +158,54 @@ def test_the_logger_stores_the_factors_it_is_given(tmp_path: Path) -> None:
     ds = PriorTaskDataset(tmp_path / "t")
     assert ds.factors == {"time": [0], "offset": [1]}
     assert ds.metadata["algorithm"] == "PPO"
+
+
+def _complete_log(root: Path) -> Path:
+    w = RolloutWriter(root / "t", 1, (2,), n_envs=1, chunk_size=4)
+    w.start_episodes()
+    for i in range(8):
+        w.add(np.full((1, 2), i), np.array([i % 2]), np.array([False]), np.array([False]))
+    w.close()
+    return root / "t"
+
+
+@pytest.mark.parametrize(
+    ("edit", "match"),
+    [
+        (lambda m: m.pop("chunks"), r"lacks \['chunks'\]"),
+        (lambda m: m.update(obs_shape=[3]), r"observations of shape \(2,\); the manifest says 4 steps of shape \(3,\)"),
+        (lambda m: m.update(obs_shape="2"), "obs_shape must be a list of positive ints"),
+        (lambda m: m.update(n_steps=9), "n_steps is 9 but its chunks hold 8"),
+        (lambda m: m["chunks"][0].update(file="../elsewhere.npz"), "must name a file inside the log folder"),
+        (lambda m: m["chunks"][0].update(n_steps=3), "n_steps is 8 but its chunks hold 7"),
+        (lambda m: m.update(chunks={}), "chunks must be a list"),
+    ],
+)
+def test_hand_edited_manifests_are_refused(tmp_path: Path, edit: object, match: str) -> None:
+    folder = _complete_log(tmp_path)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    edit(manifest)  # type: ignore[operator]
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(FormatError, match=match):
+        load_task_log(folder)
+
+
+def test_truncated_missing_and_mismatched_chunks_are_refused(tmp_path: Path) -> None:
+    folder = _complete_log(tmp_path)
+    data = (folder / "chunk_00001.npz").read_bytes()
+    (folder / "chunk_00001.npz").write_bytes(data[: len(data) // 2])
+    with pytest.raises(FormatError, match=r"chunk_00001.npz is not a readable log chunk \(BadZipFile"):
+        load_task_log(folder)
+    (folder / "chunk_00001.npz").unlink()
+    with pytest.raises(FormatError, match=r"chunk_00001\.npz is listed in the manifest but missing"):
+        load_task_log(folder)
+    np.savez(
+        folder / "chunk_00001.npz",
+        obs=np.zeros((4, 2)),
+        reward=np.zeros(3),
+        episode=np.zeros(4),
+        terminated=np.zeros(4, bool),
+        truncated=np.zeros(4, bool),
+    )
+    with pytest.raises(FormatError, match=r"arrays of lengths .*'reward': 3"):
+        load_task_log(folder)
