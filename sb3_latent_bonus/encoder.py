@@ -7,6 +7,7 @@ frozen shared layers are the feature map of the bonus on a new task.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Sequence
@@ -21,7 +22,7 @@ from torch import nn
 from sb3_latent_bonus.data import PriorTaskDataset, oversample_indices
 from sb3_latent_bonus.features import FeatureMap
 from sb3_latent_bonus.numpy_nn import NumpyMLP
-from sb3_latent_bonus.serialization import load_state, save_state
+from sb3_latent_bonus.serialization import FormatError, load_state, save_state
 
 ENCODER_FORMAT_VERSION = 1
 
@@ -33,6 +34,31 @@ def _mlp(sizes: Sequence[int]) -> nn.Sequential:
         if i < len(sizes) - 2:
             layers.append(nn.ReLU())
     return nn.Sequential(*layers)
+
+
+def _check_stored_config(state: dict[str, Any]) -> None:
+    """Check a stored encoder's config against its weights before allocating anything: a
+    corrupt or hand-edited config must not ask for absurd layer sizes."""
+    config, weights = state.get("config"), state.get("state_dict")
+    if not isinstance(config, dict) or not isinstance(weights, dict):
+        raise FormatError("the encoder file has no config or no state_dict")
+    keys = {"obs_dim", "n_tasks", "latent_dim", "hidden", "head_hidden", "input_indices"}
+    if set(config) != keys:
+        raise FormatError(f"the encoder file's config has keys {sorted(config)}, expected {sorted(keys)}")
+    ints = [config["obs_dim"], config["n_tasks"], config["latent_dim"], config["head_hidden"], *config["hidden"]]
+    if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in ints):
+        raise FormatError(f"the encoder file's config holds sizes that are not non-negative ints: {config}")
+    n_in, latent, n_tasks = len(config["input_indices"]), config["latent_dim"], config["n_tasks"]
+    sizes = [n_in, *config["hidden"], latent]
+    h = config["head_hidden"] or latent
+    implied = sum(a * b + b for a, b in itertools.pairwise(sizes)) + n_tasks * (latent * h + 2 * h + 1)
+    implied += 3 * n_in + 2 * latent  # input_index, obs_mean, obs_std, z_mean, z_std
+    stored = sum(int(t.numel()) for t in weights.values() if isinstance(t, torch.Tensor))
+    if implied != stored:
+        raise FormatError(
+            f"the encoder file's config implies {implied} stored numbers but its weights hold {stored}: "
+            "the file is corrupt or its config was edited"
+        )
 
 
 def _uniform(shape: tuple[int, ...], fan_in: int) -> torch.Tensor:
@@ -152,6 +178,7 @@ class MultiHeadRewardNet(nn.Module):
 
     @classmethod
     def from_state(cls, state: dict[str, Any]) -> MultiHeadRewardNet:
+        _check_stored_config(state)
         net = cls(**state["config"])
         net.load_state_dict(state["state_dict"])
         net.extra = dict(state.get("extra", {}))

@@ -96,6 +96,27 @@ def test_loading_refuses_other_files(tmp_path: Path) -> None:
         MultiHeadRewardNet.load(tmp_path / "v9.pt")
 
 
+@pytest.mark.parametrize(
+    ("edit", "match"),
+    [
+        (lambda c: c.update(hidden=[1_000_000, 1_000_000]), "config implies .* stored numbers but its weights hold"),
+        (lambda c: c.update(n_tasks=-3), "not non-negative ints"),
+        (lambda c: c.pop("latent_dim"), "config has keys"),
+    ],
+)
+def test_a_stored_config_is_checked_before_anything_is_allocated(
+    trained: tuple, tmp_path: Path, edit: object, match: str
+) -> None:
+    net, _ = trained
+    state = {"config": dict(net.config), "state_dict": net.state_dict(), "extra": {}}
+    edit(state["config"])  # type: ignore[operator]
+    with pytest.raises(FormatError, match=match):
+        MultiHeadRewardNet.from_state(state)
+    assert (
+        MultiHeadRewardNet.from_state({"config": dict(net.config), "state_dict": net.state_dict()}).config == net.config
+    )
+
+
 def test_input_indices_and_bad_arguments(trained: tuple, tmp_path: Path) -> None:
     _, ds = trained
     net, history = train_encoder(ds, latent_dim=2, hidden=(8,), epochs=1, steps_per_epoch=2, input_indices=[0, 1, 2])
