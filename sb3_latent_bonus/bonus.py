@@ -95,6 +95,16 @@ class _LatentBuffer:
         return z
 
 
+def _winsorized(scores: np.ndarray, reach: float) -> np.ndarray:
+    """``scores`` clipped to the median plus or minus ``reach`` robust standard deviations
+    (1.4826 x the median absolute deviation); unchanged when that deviation is 0."""
+    median = float(np.median(scores))
+    spread = 1.4826 * float(np.median(np.abs(scores - median)))
+    if spread == 0.0 or not np.isfinite(spread):
+        return scores
+    return np.clip(scores, median - reach * spread, median + reach * spread)
+
+
 #: the values of :class:`BonusModel`'s ``normalize``.
 NORMALIZE_MODES = (True, False, "running", "refit")
 
@@ -116,6 +126,12 @@ class BonusModel:
         RND does the same for its intrinsic reward); ``"refit"``: the standard deviation over
         the last refit's latents only, so the per-step spread of the bonus stays about ``beta``
         however far the early refits' ``-ELBO`` were spread; ``False``: no normalisation.
+    :param bonus_clip: robust normalisation (off by default): with a number ``c``, raw scores
+        are clipped to the normaliser's mean plus or minus ``c`` of its standard deviations, and
+        each refit updates the normaliser with its scores winsorised at the median plus or minus
+        ``c`` robust standard deviations (1.4826 x the median absolute deviation), so one huge
+        but finite observation can neither inflate the normaliser for good nor pay a reward of
+        1e60. It also caps the bonus of genuinely rare states, which is why it is not the default.
     :param pure_exploration: reward the bonus only, dropping the task reward (the paper's
         Appendix C).
     :param density: the model that scores phi(s): ``"vae"`` (default: a
@@ -143,6 +159,7 @@ class BonusModel:
         density_kwargs: dict[str, Any] | None = None,
         max_pending: int = 200_000,
         refit_warning_steps: int = 50_000,
+        bonus_clip: float | None = None,
     ) -> None:
         if not isinstance(feature_map, FeatureMap):
             raise ValueError(f"feature_map must be a FeatureMap, got {type(feature_map).__name__}")
@@ -157,6 +174,9 @@ class BonusModel:
             "running" if normalize is True else None if normalize is False else str(normalize)
         )
         self.normalize = self.normalize_mode is not None
+        if bonus_clip is not None and not (isinstance(bonus_clip, (int, float)) and bonus_clip > 0):
+            raise ValueError(f"bonus_clip must be a number > 0 or None, got {bonus_clip!r}")
+        self.bonus_clip = None if bonus_clip is None else float(bonus_clip)
         self.pure_exploration = bool(pure_exploration)
         self.density_kwargs = dict(density_kwargs or {})
         if density is None or isinstance(density, str):
@@ -243,8 +263,15 @@ class BonusModel:
             raw = weighted = np.zeros(len(z))
         else:
             raw = density.score(z)
-            scale = self.beta / self.normalizer_std if self.normalize else self.beta
-            weighted = scale * raw
+            if self.normalize:
+                std = self.normalizer_std
+                scored = raw
+                if self.bonus_clip is not None:
+                    mean, reach = float(self.normalizer.mean), self.bonus_clip * std
+                    scored = np.clip(raw, mean - reach, mean + reach)
+                weighted = (self.beta / std) * scored
+            else:
+                weighted = self.beta * raw
         if self.training:
             self.stats.add(weighted, raw)
             self._record(z)
@@ -294,7 +321,8 @@ class BonusModel:
         loss = self.density.fit(z)
         if self.normalize_mode == "refit":
             self.normalizer = RunningMeanStd(shape=())
-        self.normalizer.update(self.density.score(z))
+        scores = self.density.score(z)
+        self.normalizer.update(scores if self.bonus_clip is None else _winsorized(scores, self.bonus_clip))
         self.iteration += 1
         return FitResult(loss=loss, n_latents=len(z), iteration=self.iteration)
 
@@ -332,6 +360,7 @@ class BonusModel:
             "iteration": self.iteration,
             "max_pending": self.max_pending,
             "refit_warning_steps": self.refit_warning_steps,
+            "bonus_clip": self.bonus_clip,
         }
 
     @classmethod
@@ -346,6 +375,7 @@ class BonusModel:
             density_kwargs=state["density_kwargs"],
             max_pending=state["max_pending"],
             refit_warning_steps=state["refit_warning_steps"],
+            bonus_clip=state.get("bonus_clip"),
         )
         n = state["normalizer"]
         if not all(math.isfinite(float(n[k])) for k in ("mean", "var", "count")):

@@ -250,3 +250,24 @@ def test_observations_of_the_wrong_size_or_type_get_a_clear_error() -> None:
     sized = BonusModel(IdentityFeatures(18))
     with pytest.raises(ValueError, match=r"observations have shape \(16,\) but IdentityFeatures reads 18 values"):
         sized.bonus(np.zeros((4, 16)))
+
+
+def test_robust_normalisation_survives_a_huge_finite_observation() -> None:
+    rng = np.random.default_rng(0)
+    plain, robust = _fitted_model(), _fitted_model(bonus_clip=10.0)
+    rollout = rng.normal(0, 0.3, size=(500, 3))
+    rollout[::100, 0] = 1e30  # once per 100-step episode
+    for model in (plain, robust):
+        model.bonus(rollout)
+        model.fit()
+    assert plain.normalizer_std > 1e50  # the plain normaliser is ruined for good
+    assert robust.normalizer_std < 1e3
+    normal = rng.normal(0, 0.3, size=(8, 3))
+    assert np.abs(plain.bonus(normal)).max() < 1e-40  # every later bonus about 0
+    assert np.abs(robust.bonus(normal)).max() > 1e-4
+    weighted = robust.bonus(rollout[:1])  # the huge observation itself: capped at mean + 10 std
+    cap = 0.1 * (float(robust.normalizer.mean) + 10 * robust.normalizer_std) / robust.normalizer_std
+    assert weighted[0] == pytest.approx(cap)
+    assert BonusModel.from_state_dict(robust.state_dict()).bonus_clip == 10.0
+    with pytest.raises(ValueError, match="bonus_clip must be a number > 0 or None"):
+        BonusModel(SliceFeatures([0]), bonus_clip=0)
