@@ -68,6 +68,8 @@ def test_summarise_by_hand() -> None:
         ({"method": "none", "algo": "sac"}, "algo must be one of"),
         ({"method": "latent"}, "needs encoder"),
         ({"method": "none", "total_steps": 10}, "less than one rollout"),
+        ({"method": "none", "vec_env": "subproc"}, "vec_env must be one of"),
+        ({"method": "none", "bonus_kwargs": {"normalize": "refit"}}, "method 'none' has no state bonus"),
     ],
 )
 def test_bad_specs(kwargs: dict, match: str) -> None:
