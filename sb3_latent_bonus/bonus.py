@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 
 from sb3_latent_bonus.episodes import SuccessGate
@@ -89,10 +90,14 @@ class _LatentBuffer:
             self.size -= len(self._parts.popleft())
 
     def pop(self) -> np.ndarray:
-        z = np.concatenate(list(self._parts))
+        z = self.peek()
         self._parts.clear()
         self.size = 0
         return z
+
+    def peek(self) -> np.ndarray:
+        """The latents held, oldest first, without removing them (float32, ``(size, dim)``)."""
+        return np.concatenate(list(self._parts)) if self._parts else np.zeros((0, 0), np.float32)
 
 
 def _winsorized(scores: np.ndarray, reach: float) -> np.ndarray:
@@ -361,6 +366,11 @@ class BonusModel:
             "max_pending": self.max_pending,
             "refit_warning_steps": self.refit_warning_steps,
             "bonus_clip": self.bonus_clip,
+            # the latents waiting for the next refit, so that a model saved mid-rollout refits
+            # from the same latents as one that never stopped
+            "pending": torch.from_numpy(self._pending.peek()),
+            "since_fit": self._since_fit,
+            "warned": self._warned,
         }
 
     @classmethod
@@ -386,6 +396,11 @@ class BonusModel:
         model.iteration = int(state["iteration"])
         model.switched_off = bool(state["switched_off"])
         model.gate_scale = float(state.get("gate_scale", 1.0))
+        pending = state.get("pending")
+        if pending is not None and pending.numel():
+            model._pending.add(pending.numpy())
+        model._since_fit = int(state.get("since_fit", 0))
+        model._warned = bool(state.get("warned", False))
         return model
 
     def save(self, path: str | Path) -> Path:

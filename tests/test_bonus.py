@@ -271,3 +271,27 @@ def test_robust_normalisation_survives_a_huge_finite_observation() -> None:
     assert BonusModel.from_state_dict(robust.state_dict()).bonus_clip == 10.0
     with pytest.raises(ValueError, match="bonus_clip must be a number > 0 or None"):
         BonusModel(SliceFeatures([0]), bonus_clip=0)
+
+
+@pytest.mark.parametrize("density", ["vae", "rnd", "re3"])
+def test_a_bonus_saved_mid_rollout_continues_bit_identically(density: str, tmp_path: object) -> None:
+    rng = np.random.default_rng(0)
+    batches = [rng.normal(0, 0.3, size=(16, 3)) for _ in range(9)]
+    model = BonusModel(IdentityFeatures(3), density=density, normalize="refit")
+    for b in batches[:3]:
+        model.bonus(b)
+    model.fit()
+    for b in batches[3:5]:
+        model.bonus(b)  # mid-rollout: 32 latents wait for the next refit
+    model.save("mid.pt")
+    resumed = BonusModel.load("mid.pt")
+    assert resumed.n_pending == model.n_pending == 32
+    for b in batches[5:7]:
+        np.testing.assert_array_equal(model.bonus(b), resumed.bonus(b))
+    first, again = model.fit(), resumed.fit()
+    assert first is not None and again is not None
+    assert (first.n_latents, first.iteration) == (again.n_latents, again.iteration) == (64, 2)
+    assert first.loss == again.loss or (np.isnan(first.loss) and np.isnan(again.loss))
+    assert model.normalizer_std == resumed.normalizer_std
+    for b in batches[7:]:
+        np.testing.assert_array_equal(model.bonus(b), resumed.bonus(b))
