@@ -240,6 +240,22 @@ def cmd_diagnose(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_record(args: argparse.Namespace) -> int:
+    """Write an animated GIF of a run's trained policy on its task (RUN_DIR/policy.gif by
+    default), one frame per env step."""
+    from sb3_latent_bonus.experiments.diagnose import record_run
+
+    run = Path(args.run_dir)
+    if not run.is_dir():
+        raise CLIError(f"RUN_DIR: no such folder: {run}")
+    result = record_run(
+        run, out=args.out, episodes=args.episodes, deterministic=args.deterministic, size=args.size, seed=args.seed
+    )
+    hits = sum(result["reached_goal"])
+    print(f"{result['path']}: {result['frames']} frames, {hits} of {result['episodes']} episodes reach the goal")
+    return 0
+
+
 def cmd_benchmark(args: argparse.Namespace) -> int:
     """Run (or resume) the paper's comparison: every method on new tasks x seeds, aggregated."""
     from sb3_latent_bonus.experiments.benchmark import load_config, markdown_table, report_benchmark, run_benchmark
@@ -450,6 +466,15 @@ def build_parser() -> argparse.ArgumentParser:
     diag.add_argument("--episodes", type=_positive_int, default=20, help="policy episodes per mode (default: 20)")
     diag.add_argument("--out", default=None, help="folder of diagnosis.png/json (default: RUN_DIR)")
     diag.set_defaults(func=cmd_diagnose)
+
+    rec = sub.add_parser("record", help="a GIF of a run's trained policy", description=cmd_record.__doc__)
+    rec.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (train --out ..., or runs/ of a benchmark)")
+    rec.add_argument("--out", default=None, help="the GIF's path (default: RUN_DIR/policy.gif)")
+    rec.add_argument("--episodes", type=_positive_int, default=1, help="episodes, one after the other (default: 1)")
+    rec.add_argument("--deterministic", action="store_true", help="the policy's mean action, not sampled actions")
+    rec.add_argument("--size", type=_positive_int, default=256, help="frame side in pixels (default: 256)")
+    rec.add_argument("--seed", type=int, default=0, help="seed of the first episode (default: 0)")
+    rec.set_defaults(func=cmd_record)
 
     ex = sub.add_parser("explore", help="Appendix C: pure-exploration trajectories", description=cmd_explore.__doc__)
     ex.add_argument("--encoder", default=None, help="encoder file (adds the z policy)")

@@ -120,3 +120,24 @@ def test_diagnose_writes_a_figure_and_the_policys_success(tmp_path: Path) -> Non
         diagnose_run(tmp_path / "missing")
     with pytest.raises(ValueError, match="episodes must be >= 1"):
         diagnose_run(tmp_path / "r", episodes=0)
+
+
+def test_record_writes_a_playable_gif_of_the_trained_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from PIL import Image
+
+    from sb3_latent_bonus.cli import main
+    from sb3_latent_bonus.experiments.diagnose import record_run
+
+    spec = RunSpec(
+        method="none", total_steps=256, n_envs=2, n_steps=64, env_kwargs={"delta": 1.0}, algo_kwargs={"batch_size": 64}
+    )
+    run_one(spec, tmp_path / "r")
+    result = record_run(tmp_path / "r", episodes=2, size=32, deterministic=True)
+    assert result["frames"] == 202 and result["reached_goal"] == [True, True]  # delta=1: always rewarded
+    with Image.open(tmp_path / "r" / "policy.gif") as gif:
+        assert gif.format == "GIF" and gif.size == (32, 32) and gif.n_frames > 1
+    assert main(["record", str(tmp_path / "r"), "--out", str(tmp_path / "x.gif"), "--size", "32"]) == 0
+    assert "1 of 1 episodes reach the goal" in capsys.readouterr().out and (tmp_path / "x.gif").stat().st_size > 0
+    with pytest.raises(ValueError, match=r"out must end in \.gif"):
+        record_run(tmp_path / "r", out=tmp_path / "x.mp4")
+    assert main(["record", str(tmp_path / "nothing")]) == 2

@@ -1,4 +1,5 @@
-"""Why did a run (not) turn a found reward into a solved task? One figure and one JSON per run.
+"""Why did a run (not) turn a found reward into a solved task? One figure and one JSON per run,
+and an animated GIF of its trained policy (:func:`record_run`).
 
 :func:`diagnose_run` reads a folder written by :func:`~sb3_latent_bonus.experiments.run.run_one`
 and puts side by side:
@@ -108,6 +109,77 @@ def filmstrip(obs: np.ndarray, env: Any, frames: int = 6, size: int = 96) -> np.
     return np.concatenate(tiles, axis=1)
 
 
+def load_run(run_dir: str | Path, render_mode: str | None = None) -> tuple[dict[str, Any], Any, Any]:
+    """A finished run's resolved spec (``config.json``), its trained model (``model.zip``; SB3
+    unpickles it, so load only runs you trust) and a fresh env of its task."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    from sb3_latent_bonus import ENV_ID
+    from sb3_latent_bonus.experiments.algorithms import FastTRPO
+
+    run = Path(run_dir)
+    config_path, model_path = run / "config.json", run / "model.zip"
+    for p in (config_path, model_path):
+        if not p.is_file():
+            raise FileNotFoundError(f"{p} not found: is {run} a finished run folder (train --out)?")
+    spec = json.loads(config_path.read_text())
+    algo_class: Any = FastTRPO if spec["algo"] == "trpo" else PPO
+    model = algo_class.load(model_path, device="cpu")
+    env = gym.make(ENV_ID, task_id=spec["task_id"], render_mode=render_mode, **spec.get("env_kwargs", {}))
+    return spec, model, env
+
+
+def record_run(
+    run_dir: str | Path,
+    out: str | Path | None = None,
+    episodes: int = 1,
+    deterministic: bool = False,
+    size: int = 256,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """Write an animated GIF of a run's trained policy on its task (Pillow; plays in any
+    browser), one frame per env step at the env's 50 frames per second.
+
+    :param out: the GIF's path (default: ``RUN_DIR/policy.gif``).
+    :param episodes: episodes, one after the other.
+    :param deterministic: the policy's mean action instead of sampled actions.
+    :param size: frame side in pixels.
+    :return: the path, the number of frames and whether each episode reached the goal.
+    """
+    from PIL import Image
+
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if size < 16:
+        raise ValueError(f"size must be >= 16, got {size}")
+    run = Path(run_dir)
+    dest = Path(out) if out is not None else run / "policy.gif"
+    if dest.suffix.lower() != ".gif":
+        raise ValueError(f"out must end in .gif, got {dest}")
+    spec, model, env = load_run(run, render_mode="rgb_array")
+    env.unwrapped.render_size = size
+    frames: list[Any] = []
+    reached: list[bool] = []
+    for ep in range(episodes):
+        obs, _ = env.reset(seed=seed + ep)
+        frames.append(Image.fromarray(env.render()))
+        done, hit = False, False
+        while not done:
+            action, _ = model.predict(obs, deterministic=deterministic)
+            obs, reward, terminated, truncated, _ = env.step(action)
+            frames.append(Image.fromarray(env.render()))
+            hit = hit or reward > 0
+            done = terminated or truncated
+        reached.append(hit)
+    env.close()
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    fps = int(env.metadata.get("render_fps", 50))
+    frames[0].save(dest, save_all=True, append_images=frames[1:], duration=round(1000 / fps), loop=0)
+    run_id = f"{spec['algo']}-{spec['method']}-task{spec['task_id']}-seed{spec['seed']}"
+    return {"run_id": run_id, "path": str(dest), "frames": len(frames), "episodes": episodes, "reached_goal": reached}
+
+
 def diagnose_run(run_dir: str | Path, episodes: int = 20, out: str | Path | None = None) -> dict[str, Any]:
     """Write ``diagnosis.png`` and ``diagnosis.json`` for the run in ``run_dir`` (see the module
     docstring); returns what the JSON holds.
@@ -115,25 +187,13 @@ def diagnose_run(run_dir: str | Path, episodes: int = 20, out: str | Path | None
     :param episodes: episodes of the trained policy per mode (sampled, mean action).
     :param out: folder of the two files (default: ``run_dir``).
     """
-    import gymnasium as gym
-    from stable_baselines3 import PPO
-
-    from sb3_latent_bonus import ENV_ID
-    from sb3_latent_bonus.experiments.algorithms import FastTRPO
     from sb3_latent_bonus.plotting import pyplot, save_figure
     from sb3_latent_bonus.serialization import atomic_write_text
 
     run = Path(run_dir)
-    config_path, model_path = run / "config.json", run / "model.zip"
-    for p in (config_path, model_path):
-        if not p.is_file():
-            raise FileNotFoundError(f"{p} not found: is {run} a finished run folder (train --out)?")
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    spec = json.loads(config_path.read_text())
-    algo_class: Any = FastTRPO if spec["algo"] == "trpo" else PPO
-    model = algo_class.load(model_path, device="cpu")
-    env = gym.make(ENV_ID, task_id=spec["task_id"], **spec.get("env_kwargs", {}))
+    spec, model, env = load_run(run)
     sampled, sampled_hit, clip_rate = policy_episodes(model, env, episodes, deterministic=False, seed=spec["seed"])
     mean, mean_hit, _ = policy_episodes(model, env, episodes, deterministic=True, seed=spec["seed"])
     first = run / "first_success.npz"
