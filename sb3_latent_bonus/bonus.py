@@ -146,7 +146,10 @@ class BonusModel:
         ``density_kwargs``; or a model object with the same interface.
     :param density_kwargs: arguments of the model ``density`` names.
     :param max_pending: most latents kept for the next refit (the newest are kept).
-    :param refit_warning_steps: warn once if this many observations were scored without a refit.
+    :param refit_warning_steps: warn once if this many observations were scored without a refit
+        while no :class:`~sb3_latent_bonus.callbacks.VAERetrainCallback` is attached (default
+        2,048: one rollout of SB3's default length); once a callback is attached (it refits
+        after every rollout), only after 50,000.
 
     Before the first refit there is no density yet and the bonus is 0: the first rollout only
     collects latents (Algorithm 1 then scores rollout k with the VAE fitted on rollout k-1).
@@ -163,7 +166,7 @@ class BonusModel:
         density: str | Any | None = None,
         density_kwargs: dict[str, Any] | None = None,
         max_pending: int = 200_000,
-        refit_warning_steps: int = 50_000,
+        refit_warning_steps: int = 2048,
         bonus_clip: float | None = None,
     ) -> None:
         if not isinstance(feature_map, FeatureMap):
@@ -216,6 +219,8 @@ class BonusModel:
         self._pending = _LatentBuffer(max_pending)
         self._since_fit = 0
         self._warned = False
+        #: True once a callback that refits after every rollout manages this model.
+        self.refit_attached = False
 
     @property
     def density(self) -> Any:
@@ -296,7 +301,8 @@ class BonusModel:
     def _record(self, z: np.ndarray) -> None:
         self._pending.add(z)
         self._since_fit += len(z)
-        if not self._warned and self._since_fit > self.refit_warning_steps:
+        limit = max(self.refit_warning_steps, 50_000) if self.refit_attached else self.refit_warning_steps
+        if not self._warned and self._since_fit > limit:
             self._warned = True
             warnings.warn(
                 f"the bonus model scored {self._since_fit} observations without a VAE refit; add "

@@ -114,6 +114,8 @@ class VAERetrainCallback(BaseCallback):
             )
         wrappers = find_bonus_wrappers(self.training_env)
         self.groups = _by_model(wrappers)
+        for model, _ in self.groups:
+            model.refit_attached = True
         buffer = getattr(self.model, "rollout_buffer", None)
         can_relabel = isinstance(self.model, OnPolicyAlgorithm) and hasattr(buffer, "compute_returns_and_advantage")
         for wrapper in wrappers:

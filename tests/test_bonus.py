@@ -295,3 +295,15 @@ def test_a_bonus_saved_mid_rollout_continues_bit_identically(density: str, tmp_p
     assert model.normalizer_std == resumed.normalizer_std
     for b in batches[7:]:
         np.testing.assert_array_equal(model.bonus(b), resumed.bonus(b))
+
+
+def test_without_a_callback_the_warning_comes_after_one_default_rollout() -> None:
+    model = BonusModel(IdentityFeatures(2))
+    model.bonus(np.zeros((2048, 2)))
+    with pytest.warns(UserWarning, match="without a VAE refit; add sb3_latent_bonus.VAERetrainCallback"):
+        model.bonus(np.zeros((8, 2)))  # 2,056 > 2,048: one rollout of SB3's default length
+    attached = BonusModel(IdentityFeatures(2))
+    attached.refit_attached = True  # what VAERetrainCallback does to the models it refits
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        attached.bonus(np.zeros((20_000, 2)))  # long rollouts are fine while a callback refits
