@@ -277,6 +277,12 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
         obs, rewards, dones, infos = self.venv.step_wait()
         ended = np.flatnonzero(dones)
         produced = np.array(obs, copy=True)
+        declared = self.observation_space.shape
+        if declared is not None and produced.shape[1:] != declared:
+            raise ValueError(
+                f"the envs returned observations of shape {produced.shape[1:]}, but their observation_space "
+                f"declares {declared}; fix the env (the bonus reads observations of the declared shape)"
+            )
         for i in ended:
             terminal = infos[i].get("terminal_observation")
             if terminal is not None:

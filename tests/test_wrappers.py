@@ -195,3 +195,26 @@ def test_non_finite_rewards_from_the_env_are_refused_by_both_wrappers() -> None:
         venv.step(np.zeros((2, 1)))
     with pytest.raises(ValueError, match=r"non-finite reward \(nan\) at env 0"):
         venv.step(np.zeros((2, 1)))
+
+
+def test_observations_shorter_than_the_declared_space_fail_at_the_first_step() -> None:
+    from toy_envs import ShortObsEnv
+
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class Short(VecEnvWrapper):  # a VecEnv that returns fewer values than it declares
+        def reset(self) -> np.ndarray:
+            return self.venv.reset()[:, :1]
+
+        def step_wait(self) -> tuple:
+            obs, rewards, dones, infos = self.venv.step_wait()
+            return obs[:, :1], rewards, dones, infos
+
+    venv = VecLatentEntropyBonus(Short(DummyVecEnv([CounterEnv])), encoder=None)
+    venv.reset()
+    with pytest.raises(ValueError, match=r"observations of shape \(1,\), but their observation_space declares \(2,\)"):
+        venv.step(np.zeros((1, 1)))
+    env = LatentEntropyBonusWrapper(ShortObsEnv(), encoder=None)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"observations have shape \(1,\) but IdentityFeatures reads 2 values"):
+        env.step(np.zeros(1))

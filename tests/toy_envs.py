@@ -68,3 +68,10 @@ class NaNRewardEnv(CounterEnv):
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         obs, reward, terminated, truncated, info = super().step(action)
         return obs, (float("nan") if reward > 0 else reward), terminated, truncated, info
+
+
+class ShortObsEnv(CounterEnv):
+    """A CounterEnv whose observations are one value shorter than its declared space."""
+
+    def _obs(self) -> np.ndarray:
+        return super()._obs()[:1]
