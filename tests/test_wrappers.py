@@ -198,9 +198,8 @@ def test_non_finite_rewards_from_the_env_are_refused_by_both_wrappers() -> None:
 
 
 def test_observations_shorter_than_the_declared_space_fail_at_the_first_step() -> None:
-    from toy_envs import ShortObsEnv
-
     from stable_baselines3.common.vec_env import VecEnvWrapper
+    from toy_envs import ShortObsEnv
 
     class Short(VecEnvWrapper):  # a VecEnv that returns fewer values than it declares
         def reset(self) -> np.ndarray:
