@@ -151,7 +151,7 @@ class VAERetrainCallback(BaseCallback):
                 f"VecLatentEntropyBonus recorded {steps} steps x {n_envs} envs but the rollout buffer holds "
                 f"{buffer.buffer_size} x {buffer.n_envs}; was the env stepped outside collect_rollouts?"
             )
-        weighted = wrapper.bonus_model.bonus(obs.reshape(steps * n_envs, -1))
+        weighted = wrapper.bonus_model.bonus(obs.reshape(steps * n_envs, *obs.shape[2:]))
         bonus = weighted.reshape(steps, n_envs).astype(buffer.rewards.dtype)
         task_rewards, task_advantages = np.abs(buffer.rewards).sum(), buffer.advantages.copy()
         buffer.rewards += bonus

@@ -35,10 +35,18 @@ class FeatureMap(ABC):
 
         The default accepts flat ``Box`` spaces of the size :meth:`input_dim` expects.
         """
+        if isinstance(space, spaces.Dict):
+            raise ValueError(
+                f"the bonus wrappers read array observations, got {space}; flatten a Dict space first "
+                "(gymnasium.wrappers.FlattenObservation) and pick its parts with encoder=[indices] or "
+                "encoder=YourFeatureMap()"
+            )
         if not isinstance(space, spaces.Box) or len(space.shape) != 1:
             raise ValueError(
-                f"{type(self).__name__} supports flat Box observation spaces only, got {space}; "
-                "Dict and image observations need a feature map written for them (pass feature_map=...)"
+                f"{type(self).__name__} supports flat Box observation spaces only, got {space}; image (or "
+                "other multi-dimensional Box) observations need a FeatureMap written for them: subclass "
+                "sb3_latent_bonus.FeatureMap, accept the space in check_observation_space, and pass "
+                "encoder=YourFeatureMap()"
             )
         needed = self.input_dim
         if needed is not None and space.shape[0] != needed:

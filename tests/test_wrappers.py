@@ -94,10 +94,62 @@ def test_vec_wrapper_must_sit_below_vecnormalize() -> None:
 
 
 def test_unsupported_observation_spaces_are_named() -> None:
-    with pytest.raises(ValueError, match="flat Box observation spaces only, got Dict"):
+    with pytest.raises(ValueError, match="flatten a Dict space first"):
         VecLatentEntropyBonus(DummyVecEnv([DictEnv]), beta=0.1)
-    with pytest.raises(ValueError, match="flat Box observation spaces only"):
+    with pytest.raises(ValueError, match=r"FlattenObservation\) and pick its parts"):
         LatentEntropyBonusWrapper(DictEnv(), beta=0.1)
+
+
+def test_the_advice_for_dict_observations_works() -> None:
+    from gymnasium.wrappers import FlattenObservation
+
+    venv = VecLatentEntropyBonus(DummyVecEnv([lambda: FlattenObservation(DictEnv())]), encoder=[0, 1])
+    PPO("MlpPolicy", venv, n_steps=16, batch_size=16, n_epochs=1, seed=0, device="cpu").learn(
+        32, callback=VAERetrainCallback()
+    )
+    assert venv.bonus_model.iteration == 2
+
+
+def test_a_users_feature_map_for_image_observations_gets_whole_images() -> None:
+    import gymnasium as gym
+
+    from sb3_latent_bonus import FeatureMap
+
+    class ImageEnv(CounterEnv):
+        def __init__(self) -> None:
+            super().__init__(length=8)
+            self.observation_space = gym.spaces.Box(0, 255, (4, 4, 1), np.uint8)
+
+        def _obs(self) -> np.ndarray:
+            return np.full((4, 4, 1), 10 * self.t, np.uint8)
+
+    seen: list[tuple[int, ...]] = []
+
+    class MeanPixel(FeatureMap):
+        kind = "mean-pixel"
+
+        @property
+        def output_dim(self) -> int:
+            return 1
+
+        def check_observation_space(self, space: gym.spaces.Space) -> None:
+            if not (isinstance(space, gym.spaces.Box) and space.shape == (4, 4, 1)):
+                raise ValueError(f"MeanPixel reads 4x4 images, got {space}")
+
+        def __call__(self, obs: np.ndarray) -> np.ndarray:
+            seen.append(obs.shape)
+            return obs.reshape(len(obs), -1).mean(1, keepdims=True) / 255.0
+
+        def to_dict(self) -> dict:
+            return {"kind": self.kind}
+
+    with pytest.raises(ValueError, match="need a FeatureMap written for them: subclass"):
+        VecLatentEntropyBonus(DummyVecEnv([ImageEnv]), encoder=None)
+    venv = VecLatentEntropyBonus(DummyVecEnv([ImageEnv, ImageEnv]), encoder=MeanPixel(), beta=1.0)
+    PPO("MlpPolicy", venv, n_steps=16, batch_size=32, n_epochs=1, seed=0, device="cpu").learn(
+        64, callback=VAERetrainCallback()
+    )
+    assert venv.bonus_model.iteration == 2 and set(seen) == {(32, 4, 4, 1)}  # whole rollouts of whole images
 
 
 def test_feature_map_for_another_observation_size_fails_at_wrap_time() -> None:
