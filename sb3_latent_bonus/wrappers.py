@@ -274,7 +274,13 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
         return out
 
     def step_wait(self) -> VecEnvStepReturn:
-        obs, rewards, dones, infos = self.venv.step_wait()
+        try:
+            obs, rewards, dones, infos = self.venv.step_wait()
+        except (EOFError, BrokenPipeError, ConnectionResetError) as exc:
+            raise RuntimeError(
+                f"a worker process of {type(self.venv).__name__} died while stepping ({type(exc).__name__}); "
+                "its own error, if it printed one, is above. Try DummyVecEnv to see the env's traceback here"
+            ) from exc
         ended = np.flatnonzero(dones)
         produced = np.array(obs, copy=True)
         declared = self.observation_space.shape

@@ -269,3 +269,20 @@ def test_observations_shorter_than_the_declared_space_fail_at_the_first_step() -
     env.reset(seed=0)
     with pytest.raises(ValueError, match=r"observations have shape \(1,\) but IdentityFeatures reads 2 values"):
         env.step(np.zeros(1))
+
+
+def test_a_crashed_subprocess_worker_surfaces_as_a_clear_error() -> None:
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+    from toy_envs import CrashEnv
+
+    venv = VecLatentEntropyBonus(SubprocVecEnv([CrashEnv, CounterEnv]), encoder=None)
+    try:
+        venv.reset()
+        venv.step(np.zeros((2, 1)))
+        with pytest.raises(RuntimeError, match="a worker process of SubprocVecEnv died while stepping"):
+            venv.step(np.zeros((2, 1)))
+    finally:
+        try:
+            venv.close()
+        except (EOFError, BrokenPipeError, ConnectionResetError, AttributeError):
+            pass

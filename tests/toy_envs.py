@@ -75,3 +75,14 @@ class ShortObsEnv(CounterEnv):
 
     def _obs(self) -> np.ndarray:
         return super()._obs()[:1]
+
+
+class CrashEnv(CounterEnv):
+    """A CounterEnv whose process dies at its second step (a worker crash, not an exception)."""
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        if self.t == 1:
+            import os
+
+            os._exit(3)
+        return super().step(action)
