@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import contextlib
 from typing import Any
 
 import numpy as np
@@ -282,7 +283,5 @@ def test_a_crashed_subprocess_worker_surfaces_as_a_clear_error() -> None:
         with pytest.raises(RuntimeError, match="a worker process of SubprocVecEnv died while stepping"):
             venv.step(np.zeros((2, 1)))
     finally:
-        try:
+        with contextlib.suppress(EOFError, BrokenPipeError, ConnectionResetError, AttributeError):
             venv.close()
-        except (EOFError, BrokenPipeError, ConnectionResetError, AttributeError):
-            pass
