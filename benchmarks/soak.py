@@ -1,0 +1,93 @@
+"""Soak test: memory of a long run with the bonus on an 8-env SubprocVecEnv.
+
+PPO on the pusher with ``VecLatentEntropyBonus`` (the oracle feature map, or ``--encoder``'s z)
+for ``--steps`` env steps; after every rollout it reads the resident set size (RSS) of the
+main process and of every worker (``/proc``, Linux) and prints it every ``--every`` rollouts.
+At the end it prints the growth of the total RSS after the warm-up (the first ``--warmup``
+fraction of the steps): the goal is at most 50 MB over 1M steps.
+
+    python benchmarks/soak.py [--steps 1000000] [--encoder runs/paper/encoder.pt] [--csv soak.csv]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import time
+from pathlib import Path
+
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import SubprocVecEnv
+
+import sb3_latent_bonus as slb
+
+
+def rss_mb(pid: int) -> float:
+    """Resident set size of process ``pid`` in MB (0 if it is gone)."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    except (FileNotFoundError, ProcessLookupError):
+        pass
+    return 0.0
+
+
+class Memory(BaseCallback):
+    """Records (steps, seconds, main RSS, workers' RSS) after every rollout."""
+
+    def __init__(self, pids: list[int], every: int) -> None:
+        super().__init__()
+        self.pids, self.every, self.rows = pids, every, []
+        self.t0 = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        main, workers = rss_mb(os.getpid()), sum(rss_mb(p) for p in self.pids)
+        self.rows.append((self.num_timesteps, time.perf_counter() - self.t0, main, workers))
+        if len(self.rows) % self.every == 0:
+            print(f"{self.num_timesteps:>9,d} steps  main {main:7.1f} MB  workers {workers:7.1f} MB", flush=True)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--steps", type=int, default=1_000_000, help="env steps (default 1,000,000)")
+    parser.add_argument("--encoder", default=None, help="saved encoder (default: the oracle slice o_0)")
+    parser.add_argument("--warmup", type=float, default=0.1, help="fraction of steps before growth is measured")
+    parser.add_argument("--every", type=int, default=20, help="print every this many rollouts (default 20)")
+    parser.add_argument("--csv", default=None, help="write every rollout's row to this CSV")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    venv = make_vec_env(slb.ENV_ID, n_envs=8, seed=0, env_kwargs={"task_id": 1_000_000}, vec_env_cls=SubprocVecEnv)
+    bonus = slb.VecLatentEntropyBonus(venv, encoder=args.encoder or slice(0, 2), beta=0.1)
+    pids = [p.pid for p in venv.processes]
+    memory = Memory(pids, args.every)
+    model = PPO("MlpPolicy", bonus, n_steps=256, batch_size=256, seed=0, device="cpu")
+    try:
+        model.learn(args.steps, callback=[slb.VAERetrainCallback(), memory])
+    finally:
+        bonus.close()
+    rows = memory.rows
+    start = next(r for r in rows if r[0] >= args.warmup * args.steps)
+    end = rows[-1]
+    growth = (end[2] + end[3]) - (start[2] + start[3])
+    print(
+        f"RSS after warm-up ({start[0]:,} steps): main {start[2]:.1f} MB + workers {start[3]:.1f} MB; "
+        f"at the end ({end[0]:,} steps, {end[1]:.0f} s): main {end[2]:.1f} MB + workers {end[3]:.1f} MB; "
+        f"growth {growth:+.1f} MB (goal: at most +50 MB)"
+    )
+    if args.csv:
+        with open(args.csv, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["steps", "seconds", "main_rss_mb", "workers_rss_mb"])
+            writer.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
