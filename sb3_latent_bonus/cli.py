@@ -503,6 +503,33 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: the subcommands whose --out is a folder they write into (checked before any long work).
+FOLDER_OUTPUTS = ("env-demo", "collect", "train", "benchmark", "explore", "demo", "diagnose")
+
+
+def _check_writable_folder(path: Path) -> None:
+    if path.exists() and not path.is_dir():
+        raise CLIError(f"--out: {path} is a file; give a folder")
+    probe = path / ".sb3-latent-bonus.write-test"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise CLIError(f"--out: cannot write to {path} ({exc.strerror or exc})") from None
+
+
+def _check_output(args: argparse.Namespace) -> None:
+    """Refuse an --out that cannot be written before the command's long work starts."""
+    out = getattr(args, "out", None)
+    if out is None or getattr(args, "report_only", False):
+        return
+    if args.command in FOLDER_OUTPUTS:
+        _check_writable_folder(Path(out))
+    elif args.command == "record":
+        _check_writable_folder(Path(out).parent)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sb3-latent-bonus`` console script."""
     parser = build_parser()
@@ -510,6 +537,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == "benchmark" and args.out is None:
         args.out = f"runs/benchmark-{args.preset}"
     try:
+        _check_output(args)
         return int(args.func(args))
     except (CLIError, ValueError, FileNotFoundError) as exc:
         print(f"sb3-latent-bonus {args.command}: error: {exc}", file=sys.stderr)

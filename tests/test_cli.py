@@ -165,3 +165,15 @@ def test_collect_never_deletes_a_users_files_and_refuses_other_steps(
     capsys.readouterr()
     assert main(["collect", "--out", str(tmp_path / "prior"), "--tasks", "1", "--steps", "400", "--jobs", "1"]) == 2
     assert "collected for 200 steps, not the 400 asked for" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["train", "benchmark", "explore", "env-demo"])
+def test_an_unwritable_out_is_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: str
+) -> None:
+    blocker = tmp_path / "taken"
+    blocker.write_text("mine")
+    extra = ["--method", "none"] if command == "train" else []
+    assert main([command, *extra, "--out", str(blocker)]) == 2
+    assert f"--out: {blocker} is a file; give a folder" in capsys.readouterr().err
+    assert blocker.read_text() == "mine"
