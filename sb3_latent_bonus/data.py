@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import io
 import json
+import re
 import time
 import warnings
 import zipfile
@@ -86,6 +87,52 @@ class RolloutWriter:
         self.total_rewarded = 0
         self.total_episodes = 0
         self._write_manifest(complete=False)
+
+    @classmethod
+    def resume(cls, path: str | Path, chunk_size: int = 50_000) -> RolloutWriter:
+        """Continue an incomplete (killed) log of one env after its last complete chunk.
+
+        Files a killed writer left that its manifest does not list (an orphan chunk renamed
+        just before the kill, temporary files) are deleted; the listed chunks are kept. The
+        writer continues the episode that was running at the last chunk's end, so a resumed
+        log that is fed the same steps from there on equals an uninterrupted one.
+
+        :raises FormatError: the log is complete, or it was written by more than one env.
+        """
+        path = Path(path)
+        manifest = read_manifest(path)
+        if manifest.get("complete"):
+            raise FormatError(f"{path} holds a complete log; nothing to resume")
+        if manifest.get("n_envs", 1) != 1:
+            raise FormatError(f"{path} was written by {manifest['n_envs']} envs; only one-env logs resume")
+        listed = {c["file"] for c in manifest["chunks"]}
+        for f in path.iterdir():
+            if f.name != MANIFEST and f.name not in listed and re.fullmatch(r"chunk_\d+\.npz|\..+\.tmp", f.name):
+                f.unlink()
+        writer = cls.__new__(cls)
+        writer.path, writer.task_id = path, manifest["task_id"]
+        writer.obs_shape, writer.n_envs, writer.chunk_size = tuple(manifest["obs_shape"]), 1, chunk_size
+        writer.metadata = dict(manifest.get("metadata") or {})
+        writer._obs = np.zeros((chunk_size, *writer.obs_shape), dtype=np.float32)
+        writer._reward = np.zeros(chunk_size, dtype=np.float32)
+        writer._terminated = np.zeros(chunk_size, dtype=bool)
+        writer._truncated = np.zeros(chunk_size, dtype=bool)
+        writer._episode = np.zeros(chunk_size, dtype=np.int64)
+        writer._n = 0
+        writer._chunks = [dict(c) for c in manifest["chunks"]]
+        writer.total_steps, writer.total_rewarded = manifest["n_steps"], manifest["n_rewarded"]
+        writer.total_episodes = int(manifest.get("n_episodes", 0))
+        writer._next_episode, writer._current = 0, np.full(1, -1, dtype=np.int64)
+        if writer._chunks:
+            with np.load(path / writer._chunks[-1]["file"], allow_pickle=False) as last:
+                episode, ended = int(last["episode"][-1]), bool(last["terminated"][-1] or last["truncated"][-1])
+            writer._next_episode = episode + 1
+            if ended:
+                writer.start_episodes()
+            else:
+                writer._current[0] = episode
+        writer._write_manifest(complete=False)
+        return writer
 
     def start_episodes(self, envs: Sequence[int] | None = None) -> None:
         """Start a new episode (a new episode number) in each of ``envs`` (all by default)."""

@@ -27,6 +27,7 @@ import json
 import math
 import re
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,7 +37,7 @@ import gymnasium as gym
 import numpy as np
 
 from sb3_latent_bonus.backends import run_jobs
-from sb3_latent_bonus.data import RolloutWriter, load_task_log
+from sb3_latent_bonus.data import RolloutWriter, load_task_log, read_manifest
 from sb3_latent_bonus.envs.object_pusher import ObjectPusherEnv
 from sb3_latent_bonus.envs.scripted import scripted_rollout
 from sb3_latent_bonus.envs.tasks import PusherLayout
@@ -111,27 +112,39 @@ def collect_task_scripted(
     max_episode_steps: int = 100,
     seed: int = 0,
     env_kwargs: dict[str, Any] | None = None,
+    chunk_size: int = 50_000,
+    resume: bool = False,
 ) -> CollectResult:
     """Log ``steps`` steps of a noisy scripted pushing controller on one task.
 
     The noise is drawn anew per episode in ``[0, noise]``, so some episodes push well and
     others wander: the logs hold both rewarded and unrewarded states.
+
+    :param chunk_size: steps per chunk file.
+    :param resume: continue an incomplete log in ``path`` after its last complete chunk (the
+        result equals an uninterrupted collection) instead of starting one.
     """
     t0 = time.perf_counter()
     kwargs = _env_kwargs(task_id, randomize_distractors, env_kwargs)
     env = ObjectPusherEnv(**kwargs)
-    writer = RolloutWriter(
-        path,
-        task_id,
-        env.observation_space.shape,  # type: ignore[arg-type]
-        1,
-        metadata=pusher_log_metadata(
-            env.layout, method="scripted", noise=noise, env_kwargs=kwargs, requested_steps=steps
-        ),
+    metadata = pusher_log_metadata(
+        env.layout, method="scripted", noise=noise, env_kwargs=kwargs, requested_steps=steps, seed=seed
     )
-    writer.start_episodes()
-    for step in scripted_rollout(env, steps, noise, seed, max_episode_steps):
-        writer.add(step.obs[None], np.array([step.reward]), np.array([step.terminated]), np.array([step.truncated]))
+    done = 0
+    if resume and (Path(path) / "manifest.json").exists():
+        if read_manifest(path).get("metadata") != json.loads(json.dumps(metadata)):
+            _clear_interrupted_log(Path(path))  # our own log of other settings: start over
+    if resume and (Path(path) / "manifest.json").exists():
+        writer = RolloutWriter.resume(path, chunk_size=chunk_size)
+        done = writer.total_steps
+    else:
+        writer = RolloutWriter(path, task_id, env.observation_space.shape, 1, chunk_size, metadata)  # type: ignore[arg-type]
+        writer.start_episodes()
+    # The scripted rollout is deterministic: a resumed log replays the steps already written
+    # without writing them, then continues exactly as an uninterrupted collection would.
+    for k, step in enumerate(scripted_rollout(env, steps, noise, seed, max_episode_steps)):
+        if k >= done:
+            writer.add(step.obs[None], np.array([step.reward]), np.array([step.terminated]), np.array([step.truncated]))
     writer.close()
     log = load_task_log(path)
     return CollectResult(task_id, str(path), log.n_steps, log.rewarded_fraction, time.perf_counter() - t0)
@@ -187,6 +200,18 @@ def _collect_one(method: str, path: str, task_id: int, steps: int, seed: int, kw
     if method == "scripted":
         return collect_task_scripted(path, task_id, steps, seed=seed, **kwargs)
     return collect_task_ppo(path, task_id, steps, seed=seed, **kwargs)
+
+
+def _resumable(path: Path) -> bool:
+    """True if ``path`` holds an incomplete scripted log whose manifest and chunks read."""
+    try:
+        manifest = read_manifest(path)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "incomplete log": that is what is being checked
+            load_task_log(path)
+    except (ValueError, OSError):
+        return False
+    return not manifest.get("complete") and (manifest.get("metadata") or {}).get("method") == "scripted"
 
 
 def _clear_interrupted_log(path: Path) -> None:
@@ -251,9 +276,13 @@ def collect_prior_tasks(
             if progress:
                 progress(result)
             continue
+        kwargs = dict(method_kwargs)
         if path.exists():
-            _clear_interrupted_log(path)
-        todo.append((method, str(path), task_id, steps, seed + i, method_kwargs))
+            if method == "scripted" and manifest.exists() and _resumable(path):
+                kwargs["resume"] = True  # continue after the last complete chunk
+            else:
+                _clear_interrupted_log(path)
+        todo.append((method, str(path), task_id, steps, seed + i, kwargs))
 
     def done(result: CollectResult) -> None:
         results.append(result)
@@ -271,7 +300,5 @@ def collect_prior_tasks(
     }
     atomic_write_text(out / "collect_summary.json", json.dumps(summary, indent=1) + "\n")
     if any(r.rewarded_fraction == 0 or math.isnan(r.rewarded_fraction) for r in results):
-        import warnings
-
         warnings.warn("some prior tasks logged no rewarded step; train them longer", stacklevel=2)
     return results

@@ -61,3 +61,55 @@ def test_bad_collect_arguments() -> None:
         collect_prior_tasks("x", [0], method="magic")
     with pytest.raises(ValueError, match="task_ids is empty"):
         collect_prior_tasks("x", [])
+
+
+def test_a_killed_scripted_collection_resumes_after_its_last_chunk_to_the_same_log(tmp_path: Path) -> None:
+    import shutil
+
+    from sb3_latent_bonus.envs.collect import collect_task_scripted
+
+    whole = tmp_path / "whole"
+    collect_task_scripted(whole, 3, steps=1000, chunk_size=300, seed=5)
+    killed = tmp_path / "killed"
+    shutil.copytree(whole, killed)
+    # what a kill after the second chunk leaves: a manifest listing 2 chunks, an orphan third
+    # chunk renamed just before the kill, a temporary file, no fourth chunk
+    manifest = json.loads((killed / "manifest.json").read_text())
+    kept = manifest["chunks"][:2]
+    with np.load(killed / kept[-1]["file"]) as last:
+        ended_before = sum(
+            int((np.load(killed / c["file"])["terminated"] | np.load(killed / c["file"])["truncated"]).sum())
+            for c in kept
+        )
+        assert len(last["episode"]) == 300
+    manifest.update(
+        chunks=kept,
+        n_steps=600,
+        n_rewarded=sum(c["n_rewarded"] for c in kept),
+        n_episodes=ended_before,
+        complete=False,
+    )
+    (killed / "manifest.json").write_text(json.dumps(manifest))
+    (killed / "chunk_00003.npz").unlink()
+    (killed / ".chunk_00003.npz.tmp").write_bytes(b"half")
+    collect_task_scripted(killed, 3, steps=1000, chunk_size=300, seed=5, resume=True)
+    assert sorted(f.name for f in killed.iterdir()) == sorted(f.name for f in whole.iterdir())
+    a, b = load_task_log(whole), load_task_log(killed)
+    for key in ("obs", "reward", "episode", "terminated", "truncated"):
+        np.testing.assert_array_equal(getattr(a, key), getattr(b, key))
+    ma, mb = (json.loads((d / "manifest.json").read_text()) for d in (whole, killed))
+    ma.pop("written_at"), mb.pop("written_at")
+    assert ma == mb
+
+
+def test_collect_prior_tasks_resumes_a_killed_scripted_log(tmp_path: Path) -> None:
+    out = tmp_path / "prior"
+    collect_prior_tasks(out, [0], 800, method="scripted", n_jobs=1)
+    whole = load_task_log(out / "task_0")
+    manifest = json.loads((out / "task_0" / "manifest.json").read_text())
+    manifest["complete"] = False  # killed right before close(): every chunk is there
+    (out / "task_0" / "manifest.json").write_text(json.dumps(manifest))
+    collect_prior_tasks(out, [0], 800, method="scripted", n_jobs=1)
+    again = load_task_log(out / "task_0")
+    np.testing.assert_array_equal(whole.obs, again.obs)
+    assert json.loads((out / "task_0" / "manifest.json").read_text())["complete"]
