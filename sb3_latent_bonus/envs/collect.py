@@ -131,9 +131,9 @@ def collect_task_scripted(
         env.layout, method="scripted", noise=noise, env_kwargs=kwargs, requested_steps=steps, seed=seed
     )
     done = 0
-    if resume and (Path(path) / "manifest.json").exists():
-        if read_manifest(path).get("metadata") != json.loads(json.dumps(metadata)):
-            _clear_interrupted_log(Path(path))  # our own log of other settings: start over
+    has_log = resume and (Path(path) / "manifest.json").exists()
+    if has_log and read_manifest(path).get("metadata") != json.loads(json.dumps(metadata)):
+        _clear_interrupted_log(Path(path))  # our own log of other settings: start over
     if resume and (Path(path) / "manifest.json").exists():
         writer = RolloutWriter.resume(path, chunk_size=chunk_size)
         done = writer.total_steps
