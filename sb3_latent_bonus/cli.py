@@ -178,7 +178,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         spec = RunSpec(method=args.method, task_id=task, seed=args.seed, encoder=args.encoder, **overrides)
     out = Path(args.out) / spec.run_id
     print(f"training {spec.run_id} for {spec.total_steps:,} steps into {out}")
-    results = run_one(spec, out)
+    results = run_one(spec, out, tensorboard=False if args.no_tensorboard else None)
     first = results["steps_to_first_success"]
     print(
         f"final success {results['final_success']:.1%} (episodes of the last {spec.window_steps} steps), "
@@ -269,6 +269,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
             n_jobs=args.jobs,
             backend=args.backend,
             address=args.address,
+            tensorboard=False if getattr(args, "no_tensorboard", False) else None,
         )
 
     print(markdown_table(summary))
@@ -426,6 +427,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="switch the bonus off at this success rate (default: never, or the preset's)",
     )
     tr.add_argument("--out", default="runs/train", help="parent folder of the run folder (default: runs/train)")
+    tr.add_argument(
+        "--no-tensorboard",
+        action="store_true",
+        help="no TensorBoard event files (written to RUN/tb when the tensorboard package is installed)",
+    )
     tr.add_argument("--seed", type=int, default=0, help="run seed (default: 0)")
     tr.set_defaults(func=cmd_train)
 
@@ -439,6 +445,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--config", default=None, help="YAML or JSON file of settings (override the preset)")
     bench.add_argument("--out", default=None, help="output folder (default: runs/benchmark-PRESET)")
+    bench.add_argument(
+        "--no-tensorboard",
+        action="store_true",
+        help="no TensorBoard event files (each run writes runs/RUN/tb when tensorboard is installed)",
+    )
     bench.add_argument("--seeds", type=_positive_int, default=None, help="seeds per new task")
     bench.add_argument("--tasks", type=_positive_int, default=None, help="number of new tasks")
     bench.add_argument("--steps", type=_positive_int, default=None, help="training steps per run")

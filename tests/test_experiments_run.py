@@ -141,3 +141,22 @@ def test_record_writes_a_playable_gif_of_the_trained_policy(tmp_path: Path, caps
     with pytest.raises(ValueError, match=r"out must end in \.gif"):
         record_run(tmp_path / "r", out=tmp_path / "x.mp4")
     assert main(["record", str(tmp_path / "nothing")]) == 2
+
+
+def test_runs_write_tensorboard_event_files_with_the_bonus_keys(tmp_path: Path) -> None:
+    pytest.importorskip("tensorboard")
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    spec = RunSpec(method="oracle", total_steps=512, n_envs=2, n_steps=128, algo_kwargs={"batch_size": 64})
+    run_one(spec, tmp_path / "r")
+    events = EventAccumulator(str(tmp_path / "r" / "tb"))
+    events.Reload()
+    keys = set(events.Tags()["scalars"])
+    assert {"bonus/mean", "bonus/on", "vae/loss", "rollout/reached_rate", "train/std"} <= keys
+    assert len(events.Scalars("bonus/beta")) == 2  # one per rollout
+    run_one(
+        RunSpec(method="none", total_steps=256, n_envs=2, n_steps=64, algo_kwargs={"batch_size": 64}),
+        tmp_path / "plain",
+        tensorboard=False,
+    )
+    assert not (tmp_path / "plain" / "tb").exists()

@@ -138,8 +138,8 @@ PRESETS: dict[str, BenchmarkConfig] = {
 }
 
 
-def _run(spec: RunSpec, folder: str) -> dict[str, Any]:
-    return run_one(spec, folder)
+def _run(spec: RunSpec, folder: str, tensorboard: bool | None = None) -> dict[str, Any]:
+    return run_one(spec, folder, tensorboard=tensorboard)
 
 
 def run_specs(config: BenchmarkConfig, encoder: str | None) -> list[RunSpec]:
@@ -160,6 +160,7 @@ def run_benchmark(
     progress: Callable[[str], None] = print,
     backend: str = "process",
     address: str | None = None,
+    tensorboard: bool | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) the grid in ``out_dir`` and write ``results.json``, ``table.md`` and the
     figures. Returns the aggregate.
@@ -168,6 +169,8 @@ def run_benchmark(
     :param backend: where the runs execute: ``"process"`` (local processes) or ``"ray"`` (a
         local Ray instance, or the cluster at ``address``); see :mod:`sb3_latent_bonus.backends`.
     :param address: the Ray cluster's address (``backend="ray"`` only).
+    :param tensorboard: each run also writes TensorBoard event files (``runs/RUN/tb``); ``None``
+        (default): when the ``tensorboard`` package is installed.
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
@@ -206,7 +209,7 @@ def run_benchmark(
         success, seconds = r["final_success"], r["seconds"]
         progress(f"[runs] {finished}/{len(specs)} {r['run_id']}: final success {success:.2f} ({seconds:.0f} s)")
 
-    jobs = [(s, str((out / "runs" / s.run_id).resolve())) for s in todo]
+    jobs = [(s, str((out / "runs" / s.run_id).resolve()), tensorboard) for s in todo]
     run_jobs(_run, jobs, backend=backend, n_jobs=n_jobs, address=address, on_result=done)
     summary = report_benchmark(config, out, encoder)
     summary["wall_seconds_this_sitting"] = time.perf_counter() - t0

@@ -203,10 +203,21 @@ def _resolved(stored: Any) -> Any:
         return stored
 
 
-def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
+def tensorboard_available() -> bool:
+    """True if the ``tensorboard`` package (``pip install "sb3-latent-bonus[tensorboard]"``) is there."""
+    import importlib.util
+
+    return importlib.util.find_spec("tensorboard") is not None
+
+
+def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None) -> dict[str, Any]:
     """Train ``spec`` and write its folder: config, CSV log, model, bonus state, results.
 
     A folder that already holds results is not run again (resumable); its results are returned.
+
+    :param tensorboard: also write TensorBoard event files (``tb/``) with the same keys as the
+        CSV log, SB3's and the ``bonus/`` and ``vae/`` ones. ``None`` (default): when the
+        ``tensorboard`` package is installed.
     """
     import torch
     from stable_baselines3 import PPO
@@ -251,7 +262,15 @@ def run_one(spec: RunSpec, out_dir: str | Path) -> dict[str, Any]:
     algo_kwargs = {**ALGO_DEFAULTS[spec.algo], **setup.algo_kwargs, **spec.algo_kwargs}
     algo_class: Any = FastTRPO if spec.algo == "trpo" else PPO
     model = algo_class("MlpPolicy", setup.venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
-    model.set_logger(configure(str(out), ["csv"]))
+    use_tb = tensorboard_available() if tensorboard is None else tensorboard
+    if use_tb and not tensorboard_available():
+        raise ValueError('tensorboard=True needs the tensorboard package: pip install "sb3-latent-bonus[tensorboard]"')
+    logger = configure(str(out), ["csv"])
+    if use_tb:
+        from stable_baselines3.common.logger import Logger, make_output_format
+
+        logger = Logger(str(out), [*logger.output_formats, make_output_format("tensorboard", str(out / "tb"))])
+    model.set_logger(logger)
     model.learn(spec.total_steps, callback=[recorder, *setup.callbacks])
     model.save(out / "model.zip")
     if isinstance(setup.venv, VecLatentEntropyBonus):
