@@ -133,6 +133,8 @@ def test_aggregate_on_a_hand_computed_table() -> None:
     assert latent["final_success_mean"]["mean"] == pytest.approx(0.375)
     assert latent["steps_to_first_success"]["iqm"] == pytest.approx(35.0)  # never counts as 100
     assert (latent["solved_fraction"], latent["ever_succeeded_fraction"]) == (0.25, 0.75)
+    low, high = latent["solved_fraction_ci95"]  # resampling 4 runs of which 1 solved
+    assert 0.0 == low < 0.25 < high <= 0.75 and none["solved_fraction_ci95"] == [0.0, 0.0]
     assert (none["final_success"]["iqm"], none["ever_succeeded_fraction"]) == (0.0, 0.5)
     # pairs: 0 vs (0,0,.1,0): 1.5; .2: 4; .9: 4; .4: 4 -> 13.5 / 16
     assert summary["probability_of_improvement_latent_over"]["none"] == pytest.approx(13.5 / 16)

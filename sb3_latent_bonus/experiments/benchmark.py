@@ -276,7 +276,8 @@ def _scores(results: list[dict[str, Any]], method: str, key: str, config: Benchm
 
 def aggregate(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[str, Any]:
     """IQM (and the mean of final success) with stratified-bootstrap 95% CIs per method, the
-    fractions of runs that solved their task and that ever succeeded, and P(ours > baseline)."""
+    fraction of runs that solved their task (final success >= 0.8, with its CI) and that ever
+    succeeded, and P(ours > baseline)."""
     methods: dict[str, Any] = {}
     for m in config.methods:
         entry: dict[str, Any] = {}
@@ -286,7 +287,10 @@ def aggregate(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[st
         success = _scores(results, m, "final_success", config)
         point, low, high = stratified_bootstrap_ci(success, statistic=np.mean, n_resamples=2000)
         entry["final_success_mean"] = {"mean": point, "ci95": [low, high]}
-        entry["solved_fraction"] = float((success >= 0.8).mean())
+        solved = (success >= 0.8).astype(np.float64)
+        point, low, high = stratified_bootstrap_ci(solved, statistic=np.mean, n_resamples=2000)
+        entry["solved_fraction"] = point
+        entry["solved_fraction_ci95"] = [low, high]
         ever = [r["steps_to_first_success"] is not None for r in results if r["spec"]["method"] == m]
         entry["ever_succeeded_fraction"] = float(np.mean(ever))
         methods[m] = entry
@@ -307,6 +311,13 @@ def aggregate(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[st
             for r in results
         ],
     }
+
+
+def _solved_text(entry: dict[str, Any]) -> str:
+    """``"20% [10%, 30%]"``: the solved fraction with its interval (results before 0.3 have none)."""
+    ci = entry.get("solved_fraction_ci95")
+    text = f"{entry['solved_fraction']:.0%}"
+    return f"{text} [{ci[0]:.0%}, {ci[1]:.0%}]" if ci else text
 
 
 def _per_task(results: list[dict[str, Any]], config: BenchmarkConfig) -> dict[str, dict[str, float]]:
@@ -375,7 +386,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
             f"{fr['iqm']:.2f} [{fr['ci95'][0]:.2f}, {fr['ci95'][1]:.2f}]",
             f"{st['iqm']:.0f} [{st['ci95'][0]:.0f}, {st['ci95'][1]:.0f}]",
             f"{e['ever_succeeded_fraction']:.0%}",
-            f"{e['solved_fraction']:.0%}",
+            _solved_text(e),
             "" if poi is None else f"{poi:.2f}",
             _ratio_text(m, summary),
         ]
