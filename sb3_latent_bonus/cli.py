@@ -314,13 +314,17 @@ def cmd_explore(args: argparse.Namespace) -> int:
     if args.encoder and not Path(args.encoder).is_file():
         raise CLIError(f"--encoder: no such file: {args.encoder}")
     task = args.task if args.task is not None else task_split(0, 1).new[0]
-    result = run_exploration(args.out, task, args.steps, encoder=args.encoder, episodes=args.episodes, seed=args.seed)
+    result = run_exploration(
+        args.out, task, args.steps, encoder=args.encoder, episodes=args.episodes, seed=args.seed, gif=args.gif
+    )
     for m, s in result["methods"].items():
         print(
             f"{m:7s} object moved in {s['object_moved_fraction']:6.1%} of episodes, mean displacement "
             f"{s['mean_object_displacement']:.3f}, pusher path {s['mean_pusher_path_length']:.2f}"
         )
     print(f"figure: {result['figure']}\nresults: {Path(args.out) / 'exploration.json'}")
+    if result.get("animation"):
+        print(f"animation: {result['animation']}")
     return 0
 
 
@@ -494,6 +498,9 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--episodes", type=_positive_int, default=100, help="trajectories per policy (default: 100)")
     ex.add_argument("--out", default="runs/explore", help="output folder (default: runs/explore)")
     ex.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
+    ex.add_argument(
+        "--gif", action="store_true", help="also write exploration.gif: one episode per policy, side by side"
+    )
     ex.set_defaults(func=cmd_explore)
 
     demo = sub.add_parser(

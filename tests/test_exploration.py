@@ -36,3 +36,14 @@ def test_bad_explorer_arguments(capsys: pytest.CaptureFixture[str], tmp_path: Pa
         train_explorer("none", 0, 2048)
     assert main(["explore", "--encoder", str(tmp_path / "missing.pt")]) == 2
     assert "--encoder: no such file" in capsys.readouterr().err
+
+
+def test_explore_can_save_its_episodes_as_an_animation(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from PIL import Image
+
+    args = ["explore", "--steps", "2048", "--episodes", "2", "--out", str(tmp_path), "--gif"]
+    assert main(args) == 0
+    assert "animation:" in capsys.readouterr().out
+    with Image.open(tmp_path / "exploration.gif") as gif:
+        assert gif.format == "GIF" and gif.size == (2 * 160, 160) and gif.n_frames > 10  # oracle | full
+    assert json.loads((tmp_path / "exploration.json").read_text())["animation"].endswith("exploration.gif")

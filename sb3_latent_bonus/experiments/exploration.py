@@ -75,6 +75,39 @@ def rollout_trajectories(model: Any, task_id: int, episodes: int = 100, seed: in
     return {"pusher": np.asarray(pusher), "object": np.asarray(obj)}
 
 
+def episode_frames(model: Any, task_id: int, seed: int = 0, size: int = 160) -> list[np.ndarray]:
+    """The rendered frames of one stochastic episode of ``model`` on the task."""
+    from sb3_latent_bonus.envs.object_pusher import ObjectPusherEnv
+
+    env = ObjectPusherEnv(task_id=task_id, render_mode="rgb_array", render_size=size)
+    obs, _ = env.reset(seed=seed)
+    frames = [env.render()]
+    for _ in range(100):
+        action, _ = model.predict(obs, deterministic=False)
+        obs, *_ = env.step(action)
+        frames.append(env.render())
+    return [f for f in frames if f is not None]
+
+
+def save_side_by_side_gif(films: dict[str, list[np.ndarray]], path: str | Path, fps: int = 25) -> Path:
+    """An animated GIF of several episodes played side by side, each titled with its key."""
+    from PIL import Image, ImageDraw
+
+    names = list(films)
+    length = max(len(f) for f in films.values())
+    frames = []
+    for t in range(length):
+        tiles = []
+        for name in names:
+            tile = Image.fromarray(films[name][min(t, len(films[name]) - 1)])
+            ImageDraw.Draw(tile).text((4, 2), f"bonus over {FEATURES.get(name, name)}", fill=(0, 0, 0))
+            tiles.append(np.asarray(tile))
+        frames.append(Image.fromarray(np.concatenate(tiles, axis=1)))
+    path = Path(path)
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=round(1000 / fps), loop=0)
+    return path
+
+
 def plot_trajectories(trajectories: dict[str, dict[str, np.ndarray]], task_id: int, path: str | Path) -> Path:
     """Two figures side by side: pusher trajectories and object trajectories per method."""
     from sb3_latent_bonus.envs.tasks import sample_task
@@ -111,18 +144,25 @@ def run_exploration(
     methods: tuple[str, ...] = ("oracle", "latent", "full"),
     episodes: int = 100,
     seed: int = 0,
+    gif: bool = False,
 ) -> dict[str, Any]:
     """Train the pure explorers, roll them out, write ``exploration.png`` and ``exploration.json``
     (per method: fraction of episodes in which the object moved, mean object displacement, mean
-    pusher path length)."""
+    pusher path length).
+
+    :param gif: also write ``exploration.gif``: one episode of each policy, side by side.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     trajectories, summary = {}, {}
+    films: dict[str, list[np.ndarray]] = {}
     for m in methods:
         if m == "latent" and encoder is None:
             continue
         model = train_explorer(m, task_id, total_steps, encoder=encoder, seed=seed)
+        if gif:
+            films[m] = episode_frames(model, task_id, seed)
         traj = rollout_trajectories(model, task_id, episodes, seed)
         trajectories[m] = traj
         moved = np.abs(traj["object"][:, -1] - traj["object"][:, 0]).max(axis=1) > 1e-3
@@ -134,6 +174,7 @@ def run_exploration(
             "mean_pusher_path_length": float(np.linalg.norm(np.diff(traj["pusher"], axis=1), axis=2).sum(1).mean()),
         }
     png = plot_trajectories(trajectories, task_id, out / "exploration.png")
+    animation = save_side_by_side_gif(films, out / "exploration.gif") if gif else None
     result = {
         "task_id": task_id,
         "total_steps": total_steps,
@@ -141,6 +182,7 @@ def run_exploration(
         "methods": summary,
         "seconds": time.perf_counter() - t0,
         "figure": str(png),
+        "animation": None if animation is None else str(animation),
     }
     atomic_write_text(out / "exploration.json", json.dumps(result, indent=1) + "\n")
     return result
