@@ -526,15 +526,11 @@ FOLDER_OUTPUTS = ("env-demo", "collect", "train", "benchmark", "explore", "demo"
 
 
 def _check_writable_folder(path: Path) -> None:
+    from sb3_latent_bonus.experiments.pipeline import check_writable
+
     if path.exists() and not path.is_dir():
         raise CLIError(f"--out: {path} is a file; give a folder")
-    probe = path / ".sb3-latent-bonus.write-test"
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as exc:
-        raise CLIError(f"--out: cannot write to {path} ({exc.strerror or exc})") from None
+    check_writable(path / ".sb3-latent-bonus", "--out")  # creates the folder, writes a probe
 
 
 def _check_output(args: argparse.Namespace) -> None:

@@ -43,6 +43,15 @@ LOG_FORMAT_VERSION = 1
 MANIFEST = "manifest.json"
 
 
+_WRITER_FILE = re.compile(r"manifest\.json|chunk_\d+\.npz|\..+\.tmp")
+
+
+def is_writer_file(name: str) -> bool:
+    """True for the names a :class:`RolloutWriter` writes: its manifest, chunks and the
+    temporary files of its atomic writes (what a killed writer may leave behind)."""
+    return _WRITER_FILE.fullmatch(name) is not None
+
+
 class RolloutWriter:
     """Streams steps of a VecEnv to a task log folder in chunks of bounded size.
 
@@ -63,12 +72,25 @@ class RolloutWriter:
         chunk_size: int = 50_000,
         metadata: dict[str, Any] | None = None,
     ) -> None:
+        if (Path(path) / MANIFEST).exists():
+            raise FileExistsError(f"{path} already holds a rollout log; choose another folder or delete it")
+        Path(path).mkdir(parents=True, exist_ok=True)
+        self._setup(path, task_id, obs_shape, n_envs, chunk_size, metadata)
+        self._write_manifest(complete=False)
+
+    def _setup(
+        self,
+        path: str | Path,
+        task_id: int | None,
+        obs_shape: Sequence[int],
+        n_envs: int,
+        chunk_size: int,
+        metadata: dict[str, Any] | None,
+    ) -> None:
+        """The state of an empty writer (shared by a new log and :meth:`resume`)."""
         if chunk_size < 1:
             raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
         self.path = Path(path)
-        if (self.path / MANIFEST).exists():
-            raise FileExistsError(f"{self.path} already holds a rollout log; choose another folder or delete it")
-        self.path.mkdir(parents=True, exist_ok=True)
         self.task_id = task_id
         self.obs_shape = tuple(int(s) for s in obs_shape)
         self.n_envs = n_envs
@@ -86,7 +108,6 @@ class RolloutWriter:
         self.total_steps = 0
         self.total_rewarded = 0
         self.total_episodes = 0
-        self._write_manifest(complete=False)
 
     @classmethod
     def resume(cls, path: str | Path, chunk_size: int = 50_000) -> RolloutWriter:
@@ -105,24 +126,15 @@ class RolloutWriter:
             raise FormatError(f"{path} holds a complete log; nothing to resume")
         if manifest.get("n_envs", 1) != 1:
             raise FormatError(f"{path} was written by {manifest['n_envs']} envs; only one-env logs resume")
-        listed = {c["file"] for c in manifest["chunks"]}
+        listed = {MANIFEST, *(c["file"] for c in manifest["chunks"])}
         for f in path.iterdir():
-            if f.name != MANIFEST and f.name not in listed and re.fullmatch(r"chunk_\d+\.npz|\..+\.tmp", f.name):
+            if f.name not in listed and is_writer_file(f.name):
                 f.unlink()
         writer = cls.__new__(cls)
-        writer.path, writer.task_id = path, manifest["task_id"]
-        writer.obs_shape, writer.n_envs, writer.chunk_size = tuple(manifest["obs_shape"]), 1, chunk_size
-        writer.metadata = dict(manifest.get("metadata") or {})
-        writer._obs = np.zeros((chunk_size, *writer.obs_shape), dtype=np.float32)
-        writer._reward = np.zeros(chunk_size, dtype=np.float32)
-        writer._terminated = np.zeros(chunk_size, dtype=bool)
-        writer._truncated = np.zeros(chunk_size, dtype=bool)
-        writer._episode = np.zeros(chunk_size, dtype=np.int64)
-        writer._n = 0
+        writer._setup(path, manifest["task_id"], manifest["obs_shape"], 1, chunk_size, manifest.get("metadata"))
         writer._chunks = [dict(c) for c in manifest["chunks"]]
         writer.total_steps, writer.total_rewarded = manifest["n_steps"], manifest["n_rewarded"]
         writer.total_episodes = int(manifest.get("n_episodes", 0))
-        writer._next_episode, writer._current = 0, np.full(1, -1, dtype=np.int64)
         if writer._chunks:
             with np.load(path / writer._chunks[-1]["file"], allow_pickle=False) as last:
                 episode, ended = int(last["episode"][-1]), bool(last["terminated"][-1] or last["truncated"][-1])

@@ -224,11 +224,7 @@ class VAEDensity:
             "encoder": tensors(self.encoder.params),
             "decoder": tensors(self.decoder.params),
             "log_std": torch.from_numpy(self.log_std.copy()),
-            "adam": {
-                "t": self.optimizer.t,
-                "m": torch.from_numpy(self.optimizer.m.copy()),
-                "v": torch.from_numpy(self.optimizer.v.copy()),
-            },
+            "adam": self.optimizer.state_dict(),
             "n_fits": self.n_fits,
             "rng": self._rng.bit_generator.state,
         }
@@ -249,9 +245,7 @@ class VAEDensity:
             raise ValueError(
                 "the stored VAE weights contain NaN or inf: the bonus file is corrupt (re-train or re-save it)"
             )
-        vae.optimizer.t = int(state["adam"]["t"])
-        vae.optimizer.m[...] = state["adam"]["m"].numpy()
-        vae.optimizer.v[...] = state["adam"]["v"].numpy()
+        vae.optimizer.load_state_dict(state["adam"])
         vae.n_fits = int(state["n_fits"])
         vae._rng.bit_generator.state = state["rng"]
         return vae

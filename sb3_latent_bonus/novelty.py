@@ -176,11 +176,7 @@ class RNDNovelty:
             "config": dict(self.config),
             "target": _tensors(self.target.params),
             "predictor": _tensors(self.predictor.params),
-            "adam": {
-                "t": self.optimizer.t,
-                "m": torch.from_numpy(self.optimizer.m.copy()),
-                "v": torch.from_numpy(self.optimizer.v.copy()),
-            },
+            "adam": self.optimizer.state_dict(),
             "obs_rms": {
                 "mean": torch.from_numpy(np.array(self.obs_rms.mean)),
                 "var": torch.from_numpy(np.array(self.obs_rms.var)),
@@ -198,9 +194,7 @@ class RNDNovelty:
         model = cls(**config)
         _load_into(model.target.params, state["target"], "RND target")
         _load_into(model.predictor.params, state["predictor"], "RND predictor")
-        model.optimizer.t = int(state["adam"]["t"])
-        model.optimizer.m[...] = state["adam"]["m"].numpy()
-        model.optimizer.v[...] = state["adam"]["v"].numpy()
+        model.optimizer.load_state_dict(state["adam"])
         model.obs_rms.mean = state["obs_rms"]["mean"].numpy().copy()
         model.obs_rms.var = state["obs_rms"]["var"].numpy().copy()
         model.obs_rms.count = float(state["obs_rms"]["count"])

@@ -127,6 +127,18 @@ class Adam:
         self.m = np.zeros_like(self.flat)
         self.v = np.zeros_like(self.flat)
 
+    def state_dict(self) -> dict[str, Any]:
+        """The step count and moment estimates (tensors: loads with ``weights_only=True``)."""
+        import torch
+
+        return {"t": self.t, "m": torch.from_numpy(self.m.copy()), "v": torch.from_numpy(self.v.copy())}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore what :meth:`state_dict` returned."""
+        self.t = int(state["t"])
+        self.m[...] = state["m"].numpy()
+        self.v[...] = state["v"].numpy()
+
     def step(self, grads: list[np.ndarray]) -> None:
         """Apply one update with ``grads`` (same order and shapes as ``params``)."""
         g = np.concatenate([x.ravel() for x in grads])

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -37,7 +36,7 @@ import gymnasium as gym
 import numpy as np
 
 from sb3_latent_bonus.backends import run_jobs
-from sb3_latent_bonus.data import RolloutWriter, load_task_log, read_manifest
+from sb3_latent_bonus.data import RolloutWriter, is_writer_file, load_task_log, read_manifest
 from sb3_latent_bonus.envs.object_pusher import ObjectPusherEnv
 from sb3_latent_bonus.envs.scripted import scripted_rollout
 from sb3_latent_bonus.envs.tasks import PusherLayout
@@ -217,7 +216,7 @@ def _resumable(path: Path) -> bool:
 def _clear_interrupted_log(path: Path) -> None:
     """Delete what a killed logger left in ``path`` (its manifest, chunks and temporary files),
     refusing if the folder holds anything else: never delete what the package did not write."""
-    ours = [f for f in path.iterdir() if re.fullmatch(r"manifest\.json|chunk_\d+\.npz|\..+\.tmp", f.name)]
+    ours = [f for f in path.iterdir() if is_writer_file(f.name)]
     foreign = sorted(f.name for f in path.iterdir() if f not in ours)
     if foreign:
         raise ValueError(

@@ -27,7 +27,7 @@ from sb3_latent_bonus.serialization import atomic_write_text
 
 TASK_SETS = ("new", "validation")
 #: the methods with a state bonus (those ``bonus_kwargs`` reach).
-BONUS_METHODS = tuple(name for name, m in METHOD_TABLE.items() if m.feature is not None)
+BONUS_METHODS = tuple(name for name, m in METHOD_TABLE.items() if m.state_bonus)
 
 
 def task_ids(task_set: str, n: int) -> tuple[int, ...]:

@@ -93,7 +93,7 @@ class RunSpec:
 
     def __post_init__(self) -> None:
         method = get_method(self.method)
-        if self.bonus_kwargs and method.feature is None:
+        if self.bonus_kwargs and not method.state_bonus:
             raise ValueError(f"bonus_kwargs are for the state-bonus methods; method {self.method!r} has no state bonus")
         if self.algo not in ALGOS:
             raise ValueError(f"algo must be one of {ALGOS}, got {self.algo!r}")
