@@ -73,14 +73,15 @@ def fast_spec(algo: str, steps: int, encoder: str) -> RunSpec:
 
 @contextlib.contextmanager
 def sb3_contrib_policy_step() -> Iterator[None]:
-    """Run FastTRPO with sb3-contrib's own actor-gradient code (with ``fisher_subsample=1`` the
-    whole update is then sb3-contrib's, as before 0.2)."""
-    saved = FastTRPO._compute_actor_grad
+    """Run FastTRPO with sb3-contrib's own actor-gradient code and critic loop (with
+    ``fisher_subsample=1`` the whole update is then sb3-contrib's, as before 0.2)."""
+    saved = FastTRPO._compute_actor_grad, FastTRPO.train
     FastTRPO._compute_actor_grad = TRPO._compute_actor_grad  # type: ignore[method-assign]
+    FastTRPO.train = TRPO.train  # type: ignore[method-assign]
     try:
         yield
     finally:
-        FastTRPO._compute_actor_grad = saved  # type: ignore[method-assign]
+        FastTRPO._compute_actor_grad, FastTRPO.train = saved  # type: ignore[method-assign]
 
 
 def steps_per_second(spec: RunSpec, before: bool = False) -> float:

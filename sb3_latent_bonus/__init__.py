@@ -38,7 +38,7 @@ from sb3_latent_bonus.schedules import (
 )
 from sb3_latent_bonus.wrappers import LatentEntropyBonusWrapper, VecLatentEntropyBonus
 
-__version__ = "0.3.0"
+__version__ = "0.4.0"
 
 ENV_ID = "sb3_latent_bonus/ObjectPusher-v0"
 

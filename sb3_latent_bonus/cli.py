@@ -105,8 +105,9 @@ def cmd_train_encoder(args: argparse.Namespace) -> int:
     except ValueError:
         raise CLIError(f"--hidden: expected sizes like 64,64, got {args.hidden!r}") from None
     trained = train_encoder_files(
-        args.data,
+        args.data.split(",") if args.minari else args.data,
         args.out,
+        minari=args.minari,
         inputs=args.inputs,
         latent_dim=args.latent_dim,
         hidden=hidden,
@@ -119,6 +120,18 @@ def cmd_train_encoder(args: argparse.Namespace) -> int:
     print(trained.dataset)
     print(f"trained in {h.seconds:.0f} s, best epoch {h.best_epoch + 1}, val loss {min(h.val_loss):.5f}")
     print(f"encoder: {trained.path}\nloss curves: {trained.loss_figure}")
+    return 0
+
+
+def cmd_export_minari(args: argparse.Namespace) -> int:
+    """Write prior-task logs as local Minari datasets, one per task (needs the minari extra)."""
+    from sb3_latent_bonus.minari_io import export_minari_logs
+
+    datasets = export_minari_logs(args.data, args.dataset_id, author=args.author, data_format=args.data_format)
+    from minari.storage.datasets_root_dir import get_dataset_path
+
+    for d in datasets:
+        print(f"{d.id}: {d.total_episodes} episodes, {d.total_steps} steps ({get_dataset_path(d.id)})")
     return 0
 
 
@@ -384,7 +397,28 @@ def build_parser() -> argparse.ArgumentParser:
         "--patience", type=_positive_int, default=10, help="early-stopping patience in epochs (default: 10)"
     )
     train.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
+    train.add_argument(
+        "--minari",
+        action="store_true",
+        help="DATA is a comma-separated list of local Minari dataset ids or folders, one per task",
+    )
     train.set_defaults(func=cmd_train_encoder)
+
+    exp = sub.add_parser(
+        "export-minari", help="write prior-task logs as Minari datasets", description=cmd_export_minari.__doc__
+    )
+    exp.add_argument("data", help="a task log folder or a folder of them (from collect or RolloutLogger)")
+    exp.add_argument(
+        "--dataset-id",
+        default="sb3-latent-bonus/{name}-v0",
+        help="Minari id template; {name} is the log folder's name, {task_id} its task id "
+        "(default: sb3-latent-bonus/{name}-v0)",
+    )
+    exp.add_argument("--author", default=None, help="author stored in the datasets' metadata")
+    exp.add_argument(
+        "--data-format", choices=["hdf5", "arrow"], default=None, help="Minari storage format (default: Minari's, hdf5)"
+    )
+    exp.set_defaults(func=cmd_export_minari)
 
     insp = sub.add_parser(
         "inspect-encoder", help="measure which state factors z encodes", description=cmd_inspect_encoder.__doc__
@@ -553,7 +587,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         _check_output(args)
         return int(args.func(args))
-    except (CLIError, ValueError, FileNotFoundError) as exc:
+    except (CLIError, ValueError, FileNotFoundError, ImportError) as exc:
+        # ImportError: an optional extra is missing; its message names the pip install
         print(f"sb3-latent-bonus {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except (FileExistsError, NotADirectoryError, IsADirectoryError, PermissionError) as exc:

@@ -11,9 +11,16 @@ On-disk format (version 1), one folder per task::
         terminated (n,)            bool
         truncated  (n,)            bool
         episode    (n,)            int64    episode number, unique within the log
+      and, where the writer was given an action space (:class:`RolloutLogger` always is):
+        action      (n, *action_shape)        the action of each step (as the env received it)
+        start_obs   (m, *obs_shape) float32   the first observation of each episode started
+        start_episode (m,)          int64     since the previous chunk, and its episode number
 
-Logs written before version 0.2 also hold ``env``, ``reset_obs`` and ``reset_episode`` arrays,
-which nothing reads; they load as any other.
+The encoder reads ``obs`` and ``reward`` only; actions and first observations make a log a
+whole trajectory dataset (:func:`sb3_latent_bonus.minari.export_minari`). The manifest then
+holds ``action_space`` (Box, Discrete or MultiDiscrete, see :func:`space_to_json`). Logs
+written before version 0.2 also hold ``env``, ``reset_obs`` and ``reset_episode`` arrays, which
+nothing reads; they load as any other.
 
 Each chunk is written to a temporary file and renamed, then the manifest is rewritten the same
 way: a run killed midway leaves every chunk the manifest lists readable.
@@ -33,6 +40,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_wrapper
 
@@ -44,6 +52,51 @@ MANIFEST = "manifest.json"
 
 
 _WRITER_FILE = re.compile(r"manifest\.json|chunk_\d+\.npz|\..+\.tmp")
+
+
+def space_to_json(space: spaces.Space) -> dict[str, Any] | None:
+    """A JSON description of a Box, Discrete or MultiDiscrete space (``None`` for other
+    spaces, whose actions a log does not record); :func:`space_from_json` reverses it.
+
+    >>> space_to_json(spaces.Discrete(3))
+    {'type': 'Discrete', 'n': 3, 'start': 0}
+    """
+    if isinstance(space, spaces.Box):
+        return {
+            "type": "Box",
+            "low": space.low.tolist(),
+            "high": space.high.tolist(),
+            "shape": list(space.shape),
+            "dtype": str(space.dtype),
+        }
+    if isinstance(space, spaces.Discrete):
+        return {"type": "Discrete", "n": int(space.n), "start": int(space.start)}
+    if isinstance(space, spaces.MultiDiscrete):
+        return {"type": "MultiDiscrete", "nvec": space.nvec.tolist()}
+    return None
+
+
+def space_from_json(description: dict[str, Any]) -> spaces.Space:
+    """The space :func:`space_to_json` described.
+
+    :raises FormatError: for a description it did not write.
+    """
+    kind = description.get("type") if isinstance(description, dict) else None
+    try:
+        if kind == "Box":
+            return spaces.Box(
+                np.asarray(description["low"], dtype=description["dtype"]),
+                np.asarray(description["high"], dtype=description["dtype"]),
+                shape=tuple(description["shape"]),
+                dtype=description["dtype"],
+            )
+        if kind == "Discrete":
+            return spaces.Discrete(int(description["n"]), start=int(description.get("start", 0)))
+        if kind == "MultiDiscrete":
+            return spaces.MultiDiscrete(np.asarray(description["nvec"], dtype=np.int64))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise FormatError(f"not a space description: {description!r} ({exc})") from None
+    raise FormatError(f"not a space description: {description!r}")
 
 
 def is_writer_file(name: str) -> bool:
@@ -61,6 +114,9 @@ class RolloutWriter:
     :param n_envs: number of envs whose steps are written.
     :param chunk_size: steps per chunk (memory is bounded by one chunk).
     :param metadata: JSON-serialisable extra information (env id, algorithm, ...).
+    :param action_space: record each step's action and each episode's first observation too
+        (a Box, Discrete or MultiDiscrete space); then :meth:`add` needs ``actions`` and
+        :meth:`start_episodes` needs ``obs``.
     """
 
     def __init__(
@@ -71,11 +127,20 @@ class RolloutWriter:
         n_envs: int = 1,
         chunk_size: int = 50_000,
         metadata: dict[str, Any] | None = None,
+        action_space: spaces.Space | None = None,
     ) -> None:
         if (Path(path) / MANIFEST).exists():
             raise FileExistsError(f"{path} already holds a rollout log; choose another folder or delete it")
+        action_json = None
+        if action_space is not None:
+            action_json = space_to_json(action_space)
+            if action_json is None:
+                raise ValueError(
+                    f"action_space: a log records Box, Discrete or MultiDiscrete actions, got {action_space}; "
+                    "pass action_space=None to log observations and rewards only"
+                )
         Path(path).mkdir(parents=True, exist_ok=True)
-        self._setup(path, task_id, obs_shape, n_envs, chunk_size, metadata)
+        self._setup(path, task_id, obs_shape, n_envs, chunk_size, metadata, action_json)
         self._write_manifest(complete=False)
 
     def _setup(
@@ -86,6 +151,7 @@ class RolloutWriter:
         n_envs: int,
         chunk_size: int,
         metadata: dict[str, Any] | None,
+        action_space: dict[str, Any] | None = None,
     ) -> None:
         """The state of an empty writer (shared by a new log and :meth:`resume`)."""
         if chunk_size < 1:
@@ -101,6 +167,13 @@ class RolloutWriter:
         self._terminated = np.zeros(chunk_size, dtype=bool)
         self._truncated = np.zeros(chunk_size, dtype=bool)
         self._episode = np.zeros(chunk_size, dtype=np.int64)
+        self.action_space = action_space
+        self._action: np.ndarray | None = None
+        if action_space is not None:
+            space = space_from_json(action_space)
+            self._action = np.zeros((chunk_size, *(space.shape or ())), dtype=space.dtype)
+        self._start_obs: list[np.ndarray] = []
+        self._start_episode: list[int] = []
         self._n = 0
         self._chunks: list[dict[str, Any]] = []
         self._next_episode = 0
@@ -116,7 +189,10 @@ class RolloutWriter:
         Files a killed writer left that its manifest does not list (an orphan chunk renamed
         just before the kill, temporary files) are deleted; the listed chunks are kept. The
         writer continues the episode that was running at the last chunk's end, so a resumed
-        log that is fed the same steps from there on equals an uninterrupted one.
+        log that is fed the same steps from there on equals an uninterrupted one. Where that
+        chunk ended an episode and the log records actions, the next episode's first
+        observation is not in the log: call :meth:`start_episodes` with it before :meth:`add`
+        (:attr:`awaiting_start` is then true).
 
         :raises FormatError: the log is complete, or it was written by more than one env.
         """
@@ -131,7 +207,15 @@ class RolloutWriter:
             if f.name not in listed and is_writer_file(f.name):
                 f.unlink()
         writer = cls.__new__(cls)
-        writer._setup(path, manifest["task_id"], manifest["obs_shape"], 1, chunk_size, manifest.get("metadata"))
+        writer._setup(
+            path,
+            manifest["task_id"],
+            manifest["obs_shape"],
+            1,
+            chunk_size,
+            manifest.get("metadata"),
+            manifest.get("action_space"),
+        )
         writer._chunks = [dict(c) for c in manifest["chunks"]]
         writer.total_steps, writer.total_rewarded = manifest["n_steps"], manifest["n_rewarded"]
         writer.total_episodes = int(manifest.get("n_episodes", 0))
@@ -139,20 +223,47 @@ class RolloutWriter:
             with np.load(path / writer._chunks[-1]["file"], allow_pickle=False) as last:
                 episode, ended = int(last["episode"][-1]), bool(last["terminated"][-1] or last["truncated"][-1])
             writer._next_episode = episode + 1
-            if ended:
+            if ended and writer._action is None:
                 writer.start_episodes()
-            else:
+            elif not ended:
                 writer._current[0] = episode
         writer._write_manifest(complete=False)
         return writer
 
-    def start_episodes(self, envs: Sequence[int] | None = None) -> None:
-        """Start a new episode (a new episode number) in each of ``envs`` (all by default)."""
-        for i in range(self.n_envs) if envs is None else envs:
+    @property
+    def awaiting_start(self) -> bool:
+        """True while some env has no running episode (before the first :meth:`start_episodes`)."""
+        return bool((self._current < 0).any())
+
+    def start_episodes(self, envs: Sequence[int] | None = None, obs: np.ndarray | None = None) -> None:
+        """Start a new episode (a new episode number) in each of ``envs`` (all by default).
+
+        :param obs: the first observation of each of those episodes, ``(len(envs), *obs_shape)``;
+            needed when the writer records actions, ignored otherwise.
+        """
+        envs = list(range(self.n_envs)) if envs is None else list(envs)
+        if self._action is not None:
+            if obs is None:
+                raise ValueError(
+                    "start_episodes(obs=...): this writer records actions, so it needs each episode's first observation"
+                )
+            first = np.asarray(obs, dtype=np.float32).reshape(len(envs), *self.obs_shape)
+        for k, i in enumerate(envs):
             self._current[i] = self._next_episode
+            if self._action is not None:
+                self._start_obs.append(first[k].copy())
+                self._start_episode.append(self._next_episode)
             self._next_episode += 1
 
-    def add(self, produced_obs: np.ndarray, rewards: np.ndarray, terminated: np.ndarray, truncated: np.ndarray) -> None:
+    def add(
+        self,
+        produced_obs: np.ndarray,
+        rewards: np.ndarray,
+        terminated: np.ndarray,
+        truncated: np.ndarray,
+        actions: np.ndarray | None = None,
+        next_start_obs: np.ndarray | None = None,
+    ) -> None:
         """Write one step of every env; an env whose episode ended starts a new one.
 
         :param produced_obs: ``(n_envs, *obs_shape)``, the observations the step produced
@@ -160,9 +271,19 @@ class RolloutWriter:
         :param rewards: the task rewards of the step.
         :param terminated: episode ended by the env.
         :param truncated: episode ended by a time limit.
+        :param actions: the step's actions, ``(n_envs, *action_shape)``; needed when the writer
+            records actions.
+        :param next_start_obs: ``(n_envs, *obs_shape)``, the observations the envs hold after
+            the step (after the auto-reset where an episode ended): the first observations of
+            the episodes that start; needed when the writer records actions.
         """
-        if (self._current < 0).any():
+        if self.awaiting_start:
             raise RuntimeError("RolloutWriter.add before start_episodes: start the first episodes first")
+        if self._action is not None and (actions is None or next_start_obs is None):
+            raise ValueError(
+                "RolloutWriter.add(actions=..., next_start_obs=...): this writer records actions and "
+                "first observations (it was made with action_space)"
+            )
         n = self.n_envs
         if self._n + n > self.chunk_size:
             self.flush()
@@ -172,11 +293,16 @@ class RolloutWriter:
         self._terminated[sl] = terminated
         self._truncated[sl] = truncated
         self._episode[sl] = self._current
+        if self._action is not None:
+            self._action[sl] = np.asarray(actions).reshape(self._action[sl].shape)
         self._n += n
         ended = np.flatnonzero(np.logical_or(terminated, truncated))
         self.total_episodes += len(ended)
+        if self._n + n > self.chunk_size:
+            self.flush()  # before the new episodes start: a first observation goes with its episode's chunk
         if len(ended):
-            self.start_episodes(ended.tolist())
+            first = None if next_start_obs is None else np.asarray(next_start_obs)[ended]
+            self.start_episodes(ended.tolist(), first)
 
     def flush(self) -> None:
         """Write the steps buffered so far as a chunk, atomically, and update the manifest."""
@@ -184,16 +310,21 @@ class RolloutWriter:
             return
         n = self._n
         name = f"chunk_{len(self._chunks):05d}.npz"
+        arrays = {
+            "obs": self._obs[:n],
+            "reward": self._reward[:n],
+            "terminated": self._terminated[:n],
+            "truncated": self._truncated[:n],
+            "episode": self._episode[:n],
+        }
+        if self._action is not None:
+            arrays["action"] = self._action[:n]
+            arrays["start_obs"] = np.asarray(self._start_obs, np.float32).reshape(-1, *self.obs_shape)
+            arrays["start_episode"] = np.asarray(self._start_episode, np.int64)
         buffer = io.BytesIO()
-        np.savez(
-            buffer,
-            obs=self._obs[:n],
-            reward=self._reward[:n],
-            terminated=self._terminated[:n],
-            truncated=self._truncated[:n],
-            episode=self._episode[:n],
-        )
+        np.savez(buffer, **arrays)  # type: ignore[arg-type]
         atomic_write_bytes(self.path / name, buffer.getvalue())
+        self._start_obs, self._start_episode = [], []
         rewarded = int((self._reward[:n] > 0).sum())
         self._chunks.append({"file": name, "n_steps": n, "n_rewarded": rewarded})
         self.total_steps += n
@@ -218,6 +349,7 @@ class RolloutWriter:
             "n_steps": self.total_steps,
             "n_rewarded": self.total_rewarded,
             "n_episodes": self.total_episodes,
+            "action_space": self.action_space,
             "complete": complete,
             "written_at": time.strftime("%Y-%m-%dT%H:%M:%S"),
             "metadata": self.metadata,
@@ -243,6 +375,10 @@ class RolloutLogger(BaseCallback):
     :param factors: name -> observation indices (or slice) of each state factor, stored in the
         manifest so that ``inspect-encoder`` can measure what ``z`` encodes without being told.
     :param metadata: extra JSON-serialisable information for the manifest.
+    :param record_actions: also log each step's action (as the env received it, after SB3's
+        clipping) and each episode's first observation, so that the log is a whole trajectory
+        dataset (e.g. for :func:`~sb3_latent_bonus.minari.export_minari`). On by default where
+        the action space is a Box, Discrete or MultiDiscrete one.
     """
 
     def __init__(
@@ -254,6 +390,7 @@ class RolloutLogger(BaseCallback):
         factors: dict[str, slice | Sequence[int]] | None = None,
         metadata: dict[str, Any] | None = None,
         verbose: int = 0,
+        record_actions: bool = True,
     ) -> None:
         super().__init__(verbose)
         self.path = Path(path)
@@ -263,6 +400,7 @@ class RolloutLogger(BaseCallback):
         self.metadata = dict(metadata or {})
         if factors is not None:
             self.metadata["factors"] = {name: _indices(ix) for name, ix in factors.items()}
+        self.record_actions = record_actions
         self.writer: RolloutWriter | None = None
         self._vecnorm: VecNormalize | None = None
 
@@ -275,14 +413,22 @@ class RolloutLogger(BaseCallback):
         shape = venv.observation_space.shape
         if shape is None:
             raise ValueError(f"RolloutLogger supports array observations only, got {venv.observation_space}")
-        self.writer = RolloutWriter(self.path, self.task_id, shape, venv.num_envs, self.chunk_size, meta)
+        recordable = space_to_json(venv.action_space) is not None
+        action_space = venv.action_space if self.record_actions and recordable else None
+        self.writer = RolloutWriter(self.path, self.task_id, shape, venv.num_envs, self.chunk_size, meta, action_space)
 
     def _raw(self, obs: np.ndarray) -> np.ndarray:
         return self._vecnorm.unnormalize_obs(obs) if self._vecnorm is not None else obs  # type: ignore[return-value]
 
     def _on_training_start(self) -> None:
         assert self.writer is not None  # made by _init_callback
-        self.writer.start_episodes()
+        first = None
+        if self.writer.action_space is not None:
+            last = self._vecnorm.get_original_obs() if self._vecnorm is not None else self.model._last_obs
+            if last is None:
+                raise RuntimeError("RolloutLogger: the model has no current observation at training start")
+            first = np.asarray(last)
+        self.writer.start_episodes(obs=first)
 
     def _on_step(self) -> bool:
         assert self.writer is not None
@@ -299,7 +445,11 @@ class RolloutLogger(BaseCallback):
             truncated[i] = bool(info.get("TimeLimit.truncated", False))
         rewards = self._task_rewards(infos)
         terminated = np.logical_and(dones, ~truncated)
-        self.writer.add(produced, rewards, terminated, truncated)
+        if self.writer.action_space is None:
+            self.writer.add(produced, rewards, terminated, truncated)
+            return True
+        actions = self.locals.get("clipped_actions", self.locals.get("actions"))
+        self.writer.add(produced, rewards, terminated, truncated, np.asarray(actions), np.asarray(next_obs))
         return True
 
     def _task_rewards(self, infos: list[dict[str, Any]]) -> np.ndarray:
@@ -502,6 +652,39 @@ class PriorTaskDataset:
         if len(paths) == 0:
             raise ValueError("PriorTaskDataset needs at least one task log folder, got none")
         self.tasks: list[TaskLog] = [load_task_log(p) for p in paths]
+        self._check(require_rewards)
+
+    @classmethod
+    def from_minari(
+        cls,
+        datasets: Any,
+        task_ids: Sequence[int | None] | None = None,
+        reward_key: str | None = None,
+        require_rewards: bool = True,
+    ) -> PriorTaskDataset:
+        """The prior tasks from Minari datasets, one dataset per task (needs the ``minari``
+        extra; nothing is downloaded). The mapping is in :mod:`sb3_latent_bonus.minari_io`.
+
+        :param datasets: :class:`minari.MinariDataset` objects, local dataset ids or dataset
+            folders (or one of them).
+        :param task_ids: one id per dataset; by default each dataset's metadata ``task_id``
+            (written by ``export-minari``), else ``None``.
+        :param reward_key: read the task reward from ``infos[reward_key]`` instead of
+            ``rewards`` (datasets recorded while training on a shaped reward).
+        :param require_rewards: as for the constructor.
+        """
+        from sb3_latent_bonus.minari_io import minari_task_logs
+
+        if isinstance(datasets, (str, Path)) or not isinstance(datasets, Sequence):
+            datasets = [datasets]
+        if len(datasets) == 0:
+            raise ValueError("PriorTaskDataset.from_minari needs at least one dataset, got none")
+        dataset = cls.__new__(cls)
+        dataset.tasks = minari_task_logs(datasets, task_ids, reward_key)
+        dataset._check(require_rewards)
+        return dataset
+
+    def _check(self, require_rewards: bool) -> None:
         first = self.tasks[0]
         for t in self.tasks[1:]:
             if t.obs.shape[1:] != first.obs.shape[1:]:

@@ -50,7 +50,20 @@ def test_logger_records_exactly_what_the_env_produced(tmp_path: Path, vec_normal
     np.testing.assert_array_equal(log.episode[:6], [0, 1, 2, 0, 1, 2])  # one episode number per env
     np.testing.assert_array_equal(log.episode[15:18], [3, 4, 5])  # new numbers after the truncations
     with np.load(tmp_path / "task" / "chunk_00000.npz") as first:
-        assert sorted(first.files) == ["episode", "obs", "reward", "terminated", "truncated"]
+        assert sorted(first.files) == [
+            "action",
+            "episode",
+            "obs",
+            "reward",
+            "start_episode",
+            "start_obs",
+            "terminated",
+            "truncated",
+        ]
+        np.testing.assert_array_equal(first["start_episode"], [0, 1, 2])  # the 3 episodes started in it
+    algo.learn(30, callback=RolloutLogger(tmp_path / "obs-only", record_actions=False))
+    with np.load(tmp_path / "obs-only" / "chunk_00000.npz") as only:
+        assert sorted(only.files) == ["episode", "obs", "reward", "terminated", "truncated"]
 
 
 def test_logger_takes_the_task_reward_not_the_bonus(tmp_path: Path) -> None:

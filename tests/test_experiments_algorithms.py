@@ -47,3 +47,23 @@ def test_subsampled_fisher_products_change_the_step_but_keep_the_kl_bound() -> N
 def test_bad_fisher_subsample_is_refused(bad: object) -> None:
     with pytest.raises(ValueError, match="fisher_subsample must be an int >= 1"):
         FastTRPO("MlpPolicy", _venv(), fisher_subsample=bad)  # type: ignore[arg-type]
+
+
+def test_the_critic_takes_sb3_contribs_steps_bit_for_bit() -> None:
+    """After one update (same rollout: the policies start equal) the value net and the logged
+    value loss equal sb3-contrib's exactly; batch 100 leaves a smaller last minibatch."""
+    from stable_baselines3.common.logger import configure
+
+    models = []
+    for cls, kwargs in ((TRPO, {}), (FastTRPO, {"fisher_subsample": 1})):
+        model = cls("MlpPolicy", _venv(), n_steps=64, batch_size=100, n_critic_updates=3, seed=0, device="cpu", **kwargs)
+        model.set_logger(configure(None, []))
+        model.learn(256)
+        models.append(model)
+    theirs, ours = (m.policy.state_dict() for m in models)
+    critic = [name for name in theirs if "value" in name]
+    assert critic
+    for name in critic:
+        assert torch.equal(ours[name], theirs[name]), name
+    values = [m.logger.name_to_value["train/value_loss"] for m in models]
+    assert values[0] == values[1]

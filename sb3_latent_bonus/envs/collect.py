@@ -137,13 +137,25 @@ def collect_task_scripted(
         writer = RolloutWriter.resume(path, chunk_size=chunk_size)
         done = writer.total_steps
     else:
-        writer = RolloutWriter(path, task_id, env.observation_space.shape, 1, chunk_size, metadata)  # type: ignore[arg-type]
-        writer.start_episodes()
+        shape = env.observation_space.shape
+        writer = RolloutWriter(path, task_id, shape, 1, chunk_size, metadata, env.action_space)  # type: ignore[arg-type]
+    if done == 0 and writer.awaiting_start:
+        first, _ = env.reset(seed=seed)  # what scripted_rollout's own reset returns
+        writer.start_episodes(obs=first[None])
     # The scripted rollout is deterministic: a resumed log replays the steps already written
     # without writing them, then continues exactly as an uninterrupted collection would.
     for k, step in enumerate(scripted_rollout(env, steps, noise, seed, max_episode_steps)):
+        if k == done - 1 and writer.awaiting_start:  # resumed where an episode had just ended
+            writer.start_episodes(obs=step.next_obs[None])
         if k >= done:
-            writer.add(step.obs[None], np.array([step.reward]), np.array([step.terminated]), np.array([step.truncated]))
+            writer.add(
+                step.obs[None],
+                np.array([step.reward]),
+                np.array([step.terminated]),
+                np.array([step.truncated]),
+                step.action[None],
+                step.next_obs[None],
+            )
     writer.close()
     log = load_task_log(path)
     return CollectResult(task_id, str(path), log.n_steps, log.rewarded_fraction, time.perf_counter() - t0)

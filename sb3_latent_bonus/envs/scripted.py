@@ -84,12 +84,15 @@ class ScriptedPusher:
 
 class ScriptedStep(NamedTuple):
     """One step of :func:`scripted_rollout`: the observation the step produced (the terminal
-    one at an episode end), its task reward, and how the episode ended."""
+    one at an episode end), its task reward, how the episode ended, the action taken, and the
+    observation the env holds after the step (the next episode's first one after a reset)."""
 
     obs: np.ndarray
     reward: float
     terminated: bool
     truncated: bool
+    action: np.ndarray
+    next_obs: np.ndarray
 
 
 def scripted_rollout(
@@ -104,14 +107,16 @@ def scripted_rollout(
     obs, _ = env.reset(seed=seed)
     t = 0
     for _ in range(steps):
-        obs, reward, terminated, _, _ = env.step(policy(obs))
+        action = policy(obs)
+        produced, reward, terminated, _, _ = env.step(action)
         t += 1
         truncated = t >= max_episode_steps
-        yield ScriptedStep(obs, float(reward), bool(terminated), truncated)
+        obs = produced
         if terminated or truncated:
             obs, _ = env.reset()
             policy.noise = float(rng.uniform(0, noise))
             t = 0
+        yield ScriptedStep(produced, float(reward), bool(terminated), truncated, np.asarray(action, np.float32), obs)
 
 
 def pusher_new_task_states(

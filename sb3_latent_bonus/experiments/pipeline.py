@@ -56,12 +56,18 @@ def check_writable(path: str | Path, what: str) -> Path:
 
 
 def train_encoder_files(
-    data: str | Path, out: str | Path, inputs: str = "no-goal", progress: bool = True, **train_kwargs: Any
+    data: str | Path | list[str],
+    out: str | Path,
+    inputs: str = "no-goal",
+    progress: bool = True,
+    minari: bool = False,
+    **train_kwargs: Any,
 ) -> TrainedEncoder:
     """Train the multi-headed reward encoder on the logs in ``data`` and save it to ``out``
     (with its loss curves beside it, ``out`` with suffix ``.loss.png``).
 
-    :param data: a folder of task logs (``PriorTaskDataset``).
+    :param data: a folder of task logs (``PriorTaskDataset``), or with ``minari=True`` Minari
+        dataset ids or folders, one per task (``PriorTaskDataset.from_minari``).
     :param out: the encoder file.
     :param inputs: which observation entries it reads (see
         :func:`~sb3_latent_bonus.encoder.input_indices_from_spec`; ``"no-goal"`` leaves out the
@@ -69,7 +75,10 @@ def train_encoder_files(
     :param train_kwargs: arguments of :func:`~sb3_latent_bonus.encoder.train_encoder`.
     """
     out = check_writable(out, "out")
-    dataset = PriorTaskDataset(data)
+    if minari:
+        dataset = PriorTaskDataset.from_minari([data] if isinstance(data, (str, Path)) else list(data))
+    else:
+        dataset = PriorTaskDataset(data)
     indices = input_indices_from_spec(inputs, dataset.obs_shape[0], dataset.factors)
     net, history = train_encoder(dataset, input_indices=indices, progress=progress, **train_kwargs)
     net.save(out)

@@ -97,6 +97,12 @@ def test_a_killed_scripted_collection_resumes_after_its_last_chunk_to_the_same_l
     a, b = load_task_log(whole), load_task_log(killed)
     for key in ("obs", "reward", "episode", "terminated", "truncated"):
         np.testing.assert_array_equal(getattr(a, key), getattr(b, key))
+    assert a.truncated[599]  # the kill fell on an episode's end: the resumed writer needed the next first obs
+    for chunk in manifest["chunks"] + [{"file": "chunk_00002.npz"}, {"file": "chunk_00003.npz"}]:
+        with np.load(whole / chunk["file"]) as x, np.load(killed / chunk["file"]) as y:
+            assert x.files == y.files and "start_obs" in x.files
+            for key in x.files:  # actions and first observations too
+                np.testing.assert_array_equal(x[key], y[key])
     ma, mb = (json.loads((d / "manifest.json").read_text()) for d in (whole, killed))
     ma.pop("written_at"), mb.pop("written_at")
     assert ma == mb
