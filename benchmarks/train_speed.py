@@ -24,6 +24,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from sb3_contrib import TRPO
+from torch.distributions import Distribution
 
 from sb3_latent_bonus.envs.tasks import validation_tasks
 from sb3_latent_bonus.experiments.algorithms import FastTRPO
@@ -35,7 +36,7 @@ DEFAULT_ENCODER = Path(__file__).resolve().parent.parent / "docs" / "results" / 
 #: The per-run settings of every preset before version 0.2, written out: 8 DummyVecEnvs (SB3's
 #: make_vec_env) x 256 steps; TRPO with 20 critic updates in minibatches of 128 (sb3-contrib's
 #: default) at learning rate 1e-3 and target_kl 0.02; PPO with SB3's defaults (minibatch 64,
-#: 10 epochs).
+#: 10 epochs); torch's default (single-tensor) Adam.
 BEFORE = {
     "trpo": {
         "n_envs": 8,
@@ -47,9 +48,15 @@ BEFORE = {
             "learning_rate": 1e-3,
             "batch_size": 128,
             "fisher_subsample": 1,
+            "policy_kwargs": {"optimizer_kwargs": {}},
         },
     },
-    "ppo": {"n_envs": 8, "n_steps": 256, "vec_env": "dummy", "algo_kwargs": {"batch_size": 64, "n_epochs": 10}},
+    "ppo": {
+        "n_envs": 8,
+        "n_steps": 256,
+        "vec_env": "dummy",
+        "algo_kwargs": {"batch_size": 64, "n_epochs": 10, "policy_kwargs": {"optimizer_kwargs": {}}},
+    },
 }
 
 
@@ -72,21 +79,24 @@ def fast_spec(algo: str, steps: int, encoder: str) -> RunSpec:
 
 
 @contextlib.contextmanager
-def sb3_contrib_policy_step() -> Iterator[None]:
-    """Run FastTRPO with sb3-contrib's own actor-gradient code and critic loop (with
-    ``fisher_subsample=1`` the whole update is then sb3-contrib's, as before 0.2)."""
-    saved = FastTRPO._compute_actor_grad, FastTRPO.train
+def code_before() -> Iterator[None]:
+    """Run the code of before 0.2: FastTRPO with sb3-contrib's own actor-gradient code and critic
+    loop (with ``fisher_subsample=1`` the whole update is then sb3-contrib's), and
+    ``torch.distributions`` validating its arguments (``run_one`` turns that off since 0.4)."""
+    saved = FastTRPO._compute_actor_grad, FastTRPO.train, Distribution.set_default_validate_args
     FastTRPO._compute_actor_grad = TRPO._compute_actor_grad  # type: ignore[method-assign]
     FastTRPO.train = TRPO.train  # type: ignore[method-assign]
+    Distribution.set_default_validate_args = staticmethod(lambda value: saved[2](True))  # type: ignore[method-assign]
     try:
         yield
     finally:
-        FastTRPO._compute_actor_grad, FastTRPO.train = saved  # type: ignore[method-assign]
+        FastTRPO._compute_actor_grad, FastTRPO.train = saved[0], saved[1]  # type: ignore[method-assign]
+        Distribution.set_default_validate_args = staticmethod(saved[2])  # type: ignore[method-assign]
 
 
 def steps_per_second(spec: RunSpec, before: bool = False) -> float:
     """Env steps per second of one run (its own timer: env construction to the results)."""
-    with tempfile.TemporaryDirectory() as folder, sb3_contrib_policy_step() if before else contextlib.nullcontext():
+    with tempfile.TemporaryDirectory() as folder, code_before() if before else contextlib.nullcontext():
         result = run_one(spec, folder)
     return spec.total_steps / float(result["seconds"])
 
@@ -99,6 +109,8 @@ def main() -> None:
     parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
     args = parser.parse_args()
     out: dict[str, dict[str, float]] = {}
+    for algo in ("trpo", "ppo"):  # warm-up: the first optimizer of a process imports torch._dynamo (about 1.4 s)
+        steps_per_second(replace(preset_spec(algo, 2048, args.encoder), n_envs=8, n_steps=256))
     for algo in ("trpo", "ppo"):
         specs = {
             "before": before_spec(algo, args.steps, args.encoder),

@@ -55,8 +55,10 @@ def test_the_critic_takes_sb3_contribs_steps_bit_for_bit() -> None:
     from stable_baselines3.common.logger import configure
 
     models = []
-    for cls, kwargs in ((TRPO, {}), (FastTRPO, {"fisher_subsample": 1})):
-        model = cls("MlpPolicy", _venv(), n_steps=64, batch_size=100, n_critic_updates=3, seed=0, device="cpu", **kwargs)
+    for cls, kwargs in ((TRPO, {}), (FastTRPO, {"fisher_subsample": 1, "manual_critic_grad": False})):
+        model = cls(
+            "MlpPolicy", _venv(), n_steps=64, batch_size=100, n_critic_updates=3, seed=0, device="cpu", **kwargs
+        )
         model.set_logger(configure(None, []))
         model.learn(256)
         models.append(model)
@@ -67,3 +69,56 @@ def test_the_critic_takes_sb3_contribs_steps_bit_for_bit() -> None:
         assert torch.equal(ours[name], theirs[name]), name
     values = [m.logger.name_to_value["train/value_loss"] for m in models]
     assert values[0] == values[1]
+
+
+def _critic_after_updates(manual: bool, **policy_kwargs: object) -> tuple[dict[str, torch.Tensor], float]:
+    from stable_baselines3.common.logger import configure
+
+    model = FastTRPO(
+        "MlpPolicy",
+        _venv(),
+        n_steps=64,
+        batch_size=100,
+        n_critic_updates=3,
+        seed=0,
+        device="cpu",
+        manual_critic_grad=manual,
+        policy_kwargs=policy_kwargs,
+    )
+    model.set_logger(configure(None, []))
+    model.learn(512)
+    state = {k: v for k, v in model.policy.state_dict().items() if "value" in k}
+    return state, model.logger.name_to_value["train/value_loss"]
+
+
+@pytest.mark.parametrize("activation", [torch.nn.Tanh, torch.nn.ReLU])
+def test_the_hand_written_critic_gradient_is_autograds(activation: type) -> None:
+    from sb3_latent_bonus.experiments.algorithms import _MLPCritic
+
+    manual, manual_loss = _critic_after_updates(True, activation_fn=activation)
+    auto, auto_loss = _critic_after_updates(False, activation_fn=activation)
+    for name in auto:
+        torch.testing.assert_close(manual[name], auto[name], rtol=1e-4, atol=1e-5, msg=name)
+    assert manual_loss == pytest.approx(auto_loss, rel=1e-4)
+    # one minibatch: the very gradient autograd gives
+    model = FastTRPO("MlpPolicy", _venv(), n_steps=64, device="cpu", policy_kwargs={"activation_fn": activation})
+    critic = _MLPCritic.of(model.policy)
+    assert critic is not None
+    obs, returns = torch.randn(37, 18), torch.randn(37)
+    loss = critic.set_mse_grad(obs, returns)
+    params = [p for name, p in model.policy.named_parameters() if "value" in name]
+    by_hand = [p.grad.clone() for p in params]
+    model.policy.zero_grad()
+    expected = torch.nn.functional.mse_loss(returns, model.policy.predict_values(obs).flatten())
+    expected.backward()
+    torch.testing.assert_close(loss, expected.detach())
+    for p, g in zip(params, by_hand):
+        torch.testing.assert_close(g, p.grad, rtol=1e-5, atol=1e-6)
+
+
+def test_other_critics_fall_back_to_autograd() -> None:
+    from sb3_latent_bonus.experiments.algorithms import _MLPCritic
+
+    model = FastTRPO("MlpPolicy", _venv(), n_steps=64, device="cpu", policy_kwargs={"activation_fn": torch.nn.ELU})
+    assert _MLPCritic.of(model.policy) is None
+    assert _MLPCritic.of(FastTRPO("MlpPolicy", _venv(), n_steps=64, device="cpu").policy) is not None

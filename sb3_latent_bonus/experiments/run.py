@@ -25,7 +25,9 @@ METHODS = tuple(METHOD_TABLE)
 #: minibatches of 256 (SB3's default is 64). Both learnt at least as well as the settings before
 #: 0.2 on the validation tasks; larger critic minibatches and shorter rollouts make a run cheaper
 #: still but learnt less there (docs: "Experiments", *Throughput*), so they are opt-in
-#: (:data:`FAST_SETTINGS`).
+#: (:data:`FAST_SETTINGS`). Since 0.4 both use torch's fused Adam (the same update to float
+#: rounding, cheaper on CPU); a run's ``algo_kwargs["policy_kwargs"]`` is merged into
+#: :data:`POLICY_DEFAULTS` key by key.
 ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
     "trpo": {
         "target_kl": 0.02,
@@ -36,6 +38,8 @@ ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
     },
     "ppo": {"batch_size": 256},
 }
+#: the ``policy_kwargs`` every run's policy gets unless its ``algo_kwargs`` says otherwise.
+POLICY_DEFAULTS: dict[str, Any] = {"optimizer_kwargs": {"fused": True}}
 #: The faster per-run settings measured in the docs, for a config file or ``dataclasses.replace``
 #: of a :class:`RunSpec`: 16 envs x 128 steps, minibatches of 512, Fisher products on every 5th sample.
 FAST_SETTINGS: dict[str, dict[str, Any]] = {
@@ -218,6 +222,9 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
     :param tensorboard: also write TensorBoard event files (``tb/``) with the same keys as the
         CSV log, SB3's and the ``bonus/`` and ``vae/`` ones. ``None`` (default): when the
         ``tensorboard`` package is installed.
+
+    It sets torch's threads to 1 and turns off ``torch.distributions``' argument validation
+    (``Distribution.set_default_validate_args(False)``) for the process.
     """
     import torch
     from stable_baselines3 import PPO
@@ -260,6 +267,10 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
     )
     recorder = EpisodeRecorder()
     algo_kwargs = {**ALGO_DEFAULTS[spec.algo], **setup.algo_kwargs, **spec.algo_kwargs}
+    algo_kwargs["policy_kwargs"] = {**POLICY_DEFAULTS, **dict(algo_kwargs.get("policy_kwargs") or {})}
+    # The distributions' argument checks cost a sixth of each policy forward; a run's policy
+    # builds them from its own outputs only, whose finiteness its losses would show.
+    torch.distributions.Distribution.set_default_validate_args(False)
     algo_class: Any = FastTRPO if spec.algo == "trpo" else PPO
     model = algo_class("MlpPolicy", setup.venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
     use_tb = tensorboard_available() if tensorboard is None else tensorboard
