@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -9,7 +10,10 @@ from pathlib import Path
 import pytest
 from tests_support import tiny_pusher_encoder
 
-pytest.importorskip("rl_zoo3")
+# Not imported here: importing rl_zoo3 replaces gymnasium's TimeLimit for the whole process
+# (rl_zoo3.gym_patches), which would change the infos every other test compares.
+if importlib.util.find_spec("rl_zoo3") is None:
+    pytest.skip("rl-zoo3 is not installed (it is in the test extra)", allow_module_level=True)
 yaml = pytest.importorskip("yaml")
 
 ROOT = Path(__file__).resolve().parents[1]
