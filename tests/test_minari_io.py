@@ -17,11 +17,6 @@ minari = pytest.importorskip("minari")
 from sb3_latent_bonus.minari_io import export_minari, export_minari_logs, log_episodes  # noqa: E402
 
 
-@pytest.fixture(autouse=True)
-def _local_minari(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
-
-
 def _rows(log: object) -> np.ndarray:
     """A log's steps as rows ordered by (episode, position in the log): comparable across row orders."""
     order = np.argsort(log.episode, kind="stable")  # type: ignore[attr-defined]
