@@ -7,6 +7,11 @@ At the end it prints the growth of the total RSS after the warm-up (the first ``
 fraction of the steps): the goal is at most 50 MB over 1M steps.
 
     python benchmarks/soak.py [--steps 1000000] [--encoder runs/paper/encoder.pt] [--csv soak.csv]
+    python benchmarks/soak.py --env-only [--steps 1000000] [--gc-every 128]
+
+``--env-only`` steps the same 8 workers with uniform random actions and no learning, a few
+minutes for 1M steps: the workers' memory alone (where the leak of issue 12 was).
+``--gc-every`` sets the pusher's ``GC_EVERY_RESETS`` in the workers (0: never collect).
 """
 
 from __future__ import annotations
@@ -55,6 +60,31 @@ class Memory(BaseCallback):
             print(f"{self.num_timesteps:>9,d} steps  main {main:7.1f} MB  workers {workers:7.1f} MB", flush=True)
 
 
+def make_pusher(task_id: int, gc_every: int | None) -> object:
+    """The pusher as ``make_vec_env`` makes it, with the workers' ``GC_EVERY_RESETS`` set."""
+    import gymnasium as gym
+
+    import sb3_latent_bonus.envs.object_pusher as pusher
+
+    if gc_every is not None:
+        pusher.GC_EVERY_RESETS = gc_every if gc_every > 0 else 2**62
+    return gym.make(slb.ENV_ID, task_id=task_id)
+
+
+def env_only(venv: SubprocVecEnv, steps: int, memory: Memory) -> None:
+    """Step ``venv`` with uniform random actions for ``steps`` env steps, recording memory
+    every 2,048 steps as a rollout of 8 x 256 would."""
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    venv.reset()
+    for k in range(1, steps // venv.num_envs + 1):
+        venv.step(rng.uniform(-1, 1, (venv.num_envs, 2)).astype(np.float32))
+        if k % 256 == 0:
+            memory.num_timesteps = k * venv.num_envs  # type: ignore[misc]
+            memory._on_rollout_end()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=1_000_000, help="env steps (default 1,000,000)")
@@ -62,17 +92,31 @@ def main() -> None:
     parser.add_argument("--warmup", type=float, default=0.1, help="fraction of steps before growth is measured")
     parser.add_argument("--every", type=int, default=20, help="print every this many rollouts (default 20)")
     parser.add_argument("--csv", default=None, help="write every rollout's row to this CSV")
+    parser.add_argument("--env-only", action="store_true", help="step the workers with random actions, no PPO")
+    parser.add_argument("--gc-every", type=int, default=None, help="the workers' GC_EVERY_RESETS (0: never)")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    venv = make_vec_env(slb.ENV_ID, n_envs=8, seed=0, env_kwargs={"task_id": 1_000_000}, vec_env_cls=SubprocVecEnv)
-    bonus = slb.VecLatentEntropyBonus(venv, encoder=args.encoder or slice(0, 2), beta=0.1)
+    venv = make_vec_env(
+        make_pusher,
+        n_envs=8,
+        seed=0,
+        env_kwargs={"task_id": 1_000_000, "gc_every": args.gc_every},
+        vec_env_cls=SubprocVecEnv,
+    )
     pids = [p.pid for p in venv.processes]
     memory = Memory(pids, args.every)
-    model = PPO("MlpPolicy", bonus, n_steps=256, batch_size=256, seed=0, device="cpu")
-    try:
-        model.learn(args.steps, callback=[slb.VAERetrainCallback(), memory])
-    finally:
-        bonus.close()
+    if args.env_only:
+        try:
+            env_only(venv, args.steps, memory)
+        finally:
+            venv.close()
+    else:
+        bonus = slb.VecLatentEntropyBonus(venv, encoder=args.encoder or slice(0, 2), beta=0.1)
+        model = PPO("MlpPolicy", bonus, n_steps=256, batch_size=256, seed=0, device="cpu")
+        try:
+            model.learn(args.steps, callback=[slb.VAERetrainCallback(), memory])
+        finally:
+            bonus.close()
     rows = memory.rows
     start = next(r for r in rows if r[0] >= args.warmup * args.steps)
     end = rows[-1]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import math
 from collections.abc import Callable
 from typing import Any, SupportsFloat
@@ -25,6 +26,9 @@ REWARD_TYPES = ("linear", "paper", "binary")
 _POSITION = pymunk.batch.BodyFields.POSITION
 _WALL_RADIUS = 0.1
 _OBJECT, _WALL = 1, 2
+#: resets between the env's checks that a full garbage collection ran (see
+#: ``ObjectPusherEnv._collect_old_spaces``): at most this many old spaces, about 1.8 MB, wait.
+GC_EVERY_RESETS = 128
 _MAX_NOISE_TRIES = 100
 _MAX_LAYOUT_TRIES = 1000
 
@@ -210,6 +214,8 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         self._inv_dt = 1.0 / self.dt
         self._pusher_bound = self.geometry.pusher_bound
         self._space: pymunk.Space | None = None
+        self._resets_since_check = 0
+        self._full_collections_seen = gc.get_stats()[2]["collections"]
         self._reader: _FastBodies | None = None
         self._objects: list[pymunk.Body] = []
         self._pusher: pymunk.Body | None = None
@@ -274,6 +280,7 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
     # ---------------------------------------------------------------- physics
 
     def _build_space(self, objects: list[tuple[float, float]], pusher: tuple[float, float]) -> _FastBodies:
+        self._collect_old_spaces()
         space = pymunk.Space()
         space.damping = self.damping
         # pymunk's default slop (0.1) is a tenth of the arena: allow only tiny overlaps.
@@ -318,6 +325,27 @@ class ObjectPusherEnv(gym.Env[np.ndarray, np.ndarray]):
         self._reader = reader = _FastBodies(space, pusher_body, self._n_positions)
         self._space_step = reader.step
         return reader
+
+    def _collect_old_spaces(self) -> None:
+        """Free the spaces of earlier episodes where nothing else does.
+
+        Every reset builds a new pymunk Space. pymunk's bodies, shapes and spaces hold reference
+        cycles (their C structs point back at them), so only Python's full garbage collection
+        frees an old one, about 14 KB of Chipmunk memory. A process that holds many long-lived
+        objects and allocates few new ones, such as a ``SubprocVecEnv`` worker that imported
+        torch, may never run a full collection on its own, and grew by that much per episode
+        (issue 12's soak; a TRPO training process ran none in 32k steps either). So every
+        ``GC_EVERY_RESETS`` resets, if no full collection ran in the process since it last
+        looked, the env runs one (tens of ms: about 1% of a paper run). Collecting only the young
+        generations does not help: it moves the running episode's space into the old one.
+        """
+        self._resets_since_check += 1
+        if self._resets_since_check < GC_EVERY_RESETS:
+            return
+        self._resets_since_check = 0
+        if gc.isenabled() and gc.get_stats()[2]["collections"] == self._full_collections_seen:
+            gc.collect()
+        self._full_collections_seen = gc.get_stats()[2]["collections"]
 
     def _keep_inside(self, positions: np.ndarray) -> None:
         """Put back objects that the pusher squeezed into a wall, and stop the pusher there.

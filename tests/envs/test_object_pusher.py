@@ -3,6 +3,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import warnings
+from collections.abc import Iterator
 from typing import Any
 
 import gymnasium as gym
@@ -265,3 +266,41 @@ def test_stepping_the_c_space_directly_gives_pymunks_own_steps() -> None:
             np.testing.assert_array_equal(a, b)
             assert ra == rb
         assert fast._wall_contacts == slow._wall_contacts
+
+
+@pytest.fixture
+def _no_automatic_full_collections() -> Iterator[None]:
+    """A process that never runs a full collection on its own (as a SubprocVecEnv worker
+    that imported torch may not)."""
+    import gc
+
+    saved = gc.get_threshold()
+    gc.set_threshold(10**9, 10**9, 10**9)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*saved)
+
+
+@pytest.mark.usefixtures("_no_automatic_full_collections")
+def test_old_episodes_spaces_are_freed_where_no_full_collection_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    import gc
+    import weakref
+
+    from sb3_latent_bonus.envs import object_pusher
+
+    monkeypatch.setattr(object_pusher, "GC_EVERY_RESETS", 4)
+    env = ObjectPusherEnv(task_id=3)
+    env.reset(seed=0)
+    first = weakref.ref(env._space)
+    full = gc.get_stats()[2]["collections"]
+    for _ in range(2):
+        env.reset()
+    assert first() is not None  # pymunk's cycles: nothing frees it yet
+    for _ in range(2):
+        env.reset()
+    assert first() is None and gc.get_stats()[2]["collections"] == full + 1  # the env's collection
+    gc.collect()  # one the process ran: the env's next check sees it and runs none
+    for _ in range(4):
+        env.reset()
+    assert gc.get_stats()[2]["collections"] == full + 2
