@@ -17,7 +17,7 @@ On-disk format (version 1), one folder per task::
         start_episode (m,)          int64     since the previous chunk, and its episode number
 
 The encoder reads ``obs`` and ``reward`` only; actions and first observations make a log a
-whole trajectory dataset (:func:`sb3_latent_bonus.minari.export_minari`). The manifest then
+whole trajectory dataset (:func:`sb3_latent_bonus.minari_io.export_minari`). The manifest then
 holds ``action_space`` (Box, Discrete or MultiDiscrete, see :func:`space_to_json`). Logs
 written before version 0.2 also hold ``env``, ``reset_obs`` and ``reset_episode`` arrays, which
 nothing reads; they load as any other.
@@ -377,7 +377,7 @@ class RolloutLogger(BaseCallback):
     :param metadata: extra JSON-serialisable information for the manifest.
     :param record_actions: also log each step's action (as the env received it, after SB3's
         clipping) and each episode's first observation, so that the log is a whole trajectory
-        dataset (e.g. for :func:`~sb3_latent_bonus.minari.export_minari`). On by default where
+        dataset (e.g. for :func:`~sb3_latent_bonus.minari_io.export_minari`). On by default where
         the action space is a Box, Discrete or MultiDiscrete one.
     """
 
