@@ -54,10 +54,14 @@ class Memory(BaseCallback):
         return True
 
     def _on_rollout_end(self) -> None:
+        self.record(self.num_timesteps)
+
+    def record(self, steps: int) -> None:
+        """Append (and every ``every`` rows print) the memory after ``steps`` env steps."""
         main, workers = rss_mb(os.getpid()), sum(rss_mb(p) for p in self.pids)
-        self.rows.append((self.num_timesteps, time.perf_counter() - self.t0, main, workers))
+        self.rows.append((steps, time.perf_counter() - self.t0, main, workers))
         if len(self.rows) % self.every == 0:
-            print(f"{self.num_timesteps:>9,d} steps  main {main:7.1f} MB  workers {workers:7.1f} MB", flush=True)
+            print(f"{steps:>9,d} steps  main {main:7.1f} MB  workers {workers:7.1f} MB", flush=True)
 
 
 def make_pusher(task_id: int, gc_every: int | None) -> object:
@@ -81,8 +85,7 @@ def env_only(venv: SubprocVecEnv, steps: int, memory: Memory) -> None:
     for k in range(1, steps // venv.num_envs + 1):
         venv.step(rng.uniform(-1, 1, (venv.num_envs, 2)).astype(np.float32))
         if k % 256 == 0:
-            memory.num_timesteps = k * venv.num_envs  # type: ignore[misc]
-            memory._on_rollout_end()
+            memory.record(k * venv.num_envs)
 
 
 def main() -> None:

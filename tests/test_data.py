@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import VecNormalize
+from tests_support import log_counter_env
 from toy_envs import CounterEnv
 
 from sb3_latent_bonus.data import (
@@ -32,11 +32,7 @@ def _expected_counter_rows(n_envs: int, steps: int, length: int = 5) -> tuple[np
 
 @pytest.mark.parametrize("vec_normalize", [False, True], ids=["raw", "VecNormalize"])
 def test_logger_records_exactly_what_the_env_produced(tmp_path: Path, vec_normalize: bool) -> None:
-    venv = make_vec_env(CounterEnv, n_envs=3)
-    if vec_normalize:
-        venv = VecNormalize(venv)
-    algo = PPO("MlpPolicy", venv, n_steps=10, batch_size=30, n_epochs=1, seed=0, device="cpu")
-    algo.learn(30, callback=RolloutLogger(tmp_path / "task", task_id=7, chunk_size=7))
+    log_counter_env(tmp_path / "task", vec_normalize)
     log = load_task_log(tmp_path / "task")
     obs, reward = _expected_counter_rows(3, 10)
     np.testing.assert_allclose(log.obs, obs, atol=1e-5 if vec_normalize else 0)  # raw, below VecNormalize
@@ -61,7 +57,7 @@ def test_logger_records_exactly_what_the_env_produced(tmp_path: Path, vec_normal
             "truncated",
         ]
         np.testing.assert_array_equal(first["start_episode"], [0, 1, 2])  # the 3 episodes started in it
-    algo.learn(30, callback=RolloutLogger(tmp_path / "obs-only", record_actions=False))
+    log_counter_env(tmp_path / "obs-only", vec_normalize, record_actions=False)
     with np.load(tmp_path / "obs-only" / "chunk_00000.npz") as only:
         assert sorted(only.files) == ["episode", "obs", "reward", "terminated", "truncated"]
 

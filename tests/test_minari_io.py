@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import VecNormalize
+from tests_support import log_counter_env
 from toy_envs import CounterEnv, DictEnv
 
 from sb3_latent_bonus.data import PriorTaskDataset, RolloutLogger, RolloutWriter, load_task_log, read_manifest
@@ -25,11 +25,7 @@ def _rows(log: object) -> np.ndarray:
 
 @pytest.mark.parametrize("vec_normalize", [False, True], ids=["raw", "VecNormalize"])
 def test_logger_keeps_actions_and_first_observations(tmp_path: Path, vec_normalize: bool) -> None:
-    venv = make_vec_env(CounterEnv, n_envs=3)
-    if vec_normalize:
-        venv = VecNormalize(venv)
-    algo = PPO("MlpPolicy", venv, n_steps=10, batch_size=30, n_epochs=1, seed=0, device="cpu")
-    algo.learn(30, callback=RolloutLogger(tmp_path / "task", task_id=7, chunk_size=7))
+    log_counter_env(tmp_path / "task", vec_normalize)
     assert read_manifest(tmp_path / "task")["action_space"]["type"] == "Box"
     episodes = log_episodes(tmp_path / "task")
     assert len(episodes) == 6  # 3 envs x 2 episodes of 5 steps

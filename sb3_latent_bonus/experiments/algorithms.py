@@ -71,8 +71,9 @@ class FastTRPO(TRPO):
             return
         n_critic_updates, self.n_critic_updates = self.n_critic_updates, 0
         try:
-            with warnings.catch_warnings():  # its log of the (now empty) value losses
-                warnings.filterwarnings("ignore", category=RuntimeWarning)
+            with warnings.catch_warnings():  # np.mean of its (now empty) list of value losses
+                warnings.filterwarnings("ignore", "Mean of empty slice", RuntimeWarning)
+                warnings.filterwarnings("ignore", "invalid value encountered", RuntimeWarning)
                 super().train()
         finally:
             self.n_critic_updates = n_critic_updates
