@@ -24,10 +24,12 @@ from dataclasses import replace
 from pathlib import Path
 
 from sb3_contrib import TRPO
+from stable_baselines3.common.policies import ActorCriticPolicy
 from torch.distributions import Distribution
 
 from sb3_latent_bonus.envs.tasks import validation_tasks
-from sb3_latent_bonus.experiments.algorithms import FastTRPO
+from sb3_latent_bonus.experiments import algorithms
+from sb3_latent_bonus.experiments.algorithms import FastTRPO, LeanMlpPolicy
 from sb3_latent_bonus.experiments.benchmark import PRESETS
 from sb3_latent_bonus.experiments.run import FAST_SETTINGS, RunSpec, run_one
 
@@ -81,17 +83,20 @@ def fast_spec(algo: str, steps: int, encoder: str) -> RunSpec:
 @contextlib.contextmanager
 def code_before() -> Iterator[None]:
     """Run the code of before 0.2: FastTRPO with sb3-contrib's own actor-gradient code and critic
-    loop (with ``fisher_subsample=1`` the whole update is then sb3-contrib's), and
+    loop (with ``fisher_subsample=1`` the whole update is then sb3-contrib's), SB3's
+    ``MlpPolicy`` (``ActorCriticPolicy``; ``run_one`` uses ``LeanMlpPolicy`` since 0.4), and
     ``torch.distributions`` validating its arguments (``run_one`` turns that off since 0.4)."""
     saved = FastTRPO._compute_actor_grad, FastTRPO.train, Distribution.set_default_validate_args
     FastTRPO._compute_actor_grad = TRPO._compute_actor_grad  # type: ignore[method-assign]
     FastTRPO.train = TRPO.train  # type: ignore[method-assign]
     Distribution.set_default_validate_args = staticmethod(lambda value: saved[2](True))  # type: ignore[method-assign]
+    algorithms.LeanMlpPolicy = ActorCriticPolicy  # type: ignore[misc]  # what run_one imports
     try:
         yield
     finally:
         FastTRPO._compute_actor_grad, FastTRPO.train = saved[0], saved[1]  # type: ignore[method-assign]
         Distribution.set_default_validate_args = staticmethod(saved[2])  # type: ignore[method-assign]
+        algorithms.LeanMlpPolicy = LeanMlpPolicy  # type: ignore[misc]
 
 
 def steps_per_second(spec: RunSpec, before: bool = False) -> float:

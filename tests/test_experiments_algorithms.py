@@ -122,3 +122,60 @@ def test_other_critics_fall_back_to_autograd() -> None:
     model = FastTRPO("MlpPolicy", _venv(), n_steps=64, device="cpu", policy_kwargs={"activation_fn": torch.nn.ELU})
     assert _MLPCritic.of(model.policy) is None
     assert _MLPCritic.of(FastTRPO("MlpPolicy", _venv(), n_steps=64, device="cpu").policy) is not None
+
+
+def _learnt(algo: type, policy: object, **kwargs: object) -> dict[str, torch.Tensor]:
+    model = algo(policy, _venv(), n_steps=64, seed=0, device="cpu", **kwargs)
+    model.learn(512)
+    return {k: v.clone() for k, v in model.policy.state_dict().items()}
+
+
+@pytest.mark.parametrize(
+    ("algo", "kwargs"),
+    [
+        ("PPO", {"batch_size": 64, "n_epochs": 2}),
+        ("PPO", {"batch_size": 64, "n_epochs": 1, "policy_kwargs": {"activation_fn": torch.nn.ReLU}}),
+        ("TRPO", {"batch_size": 128, "fisher_subsample": 1}),
+        ("A2C", {}),
+    ],
+)
+def test_the_lean_policy_takes_mlp_policys_steps_bit_for_bit(algo: str, kwargs: dict[str, object]) -> None:
+    """Same seed, same rollouts: after 512 steps every parameter equals MlpPolicy's exactly."""
+    from stable_baselines3 import A2C, PPO
+
+    from sb3_latent_bonus.experiments.algorithms import LeanMlpPolicy
+
+    cls = {"PPO": PPO, "TRPO": FastTRPO, "A2C": A2C}[algo]
+    theirs = _learnt(cls, "MlpPolicy", **kwargs)
+    ours = _learnt(cls, LeanMlpPolicy, **kwargs)
+    assert theirs.keys() == ours.keys()
+    for name, value in theirs.items():
+        assert torch.equal(ours[name], value), name
+
+
+def test_the_lean_policy_matches_mlp_policy_per_call_and_falls_back_elsewhere() -> None:
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    from sb3_latent_bonus.experiments.algorithms import LeanMlpPolicy
+
+    venv = _venv()
+    args = (venv.observation_space, venv.action_space, lambda _: 1e-3)  # type: ignore[attr-defined]
+    torch.manual_seed(1)
+    theirs = ActorCriticPolicy(*args)
+    ours = LeanMlpPolicy(*args)
+    ours.load_state_dict(theirs.state_dict())
+    assert ours._lean_layers is not None
+    obs = torch.randn(5, *venv.observation_space.shape)  # type: ignore[attr-defined]
+    for deterministic in (True, False):
+        torch.manual_seed(2)
+        expected = theirs(obs, deterministic=deterministic)
+        torch.manual_seed(2)
+        got = ours(obs, deterministic=deterministic)
+        for a, b in zip(got, expected):
+            assert torch.equal(a, b)
+    actions = torch.randn(5, 2)
+    for a, b in zip(ours.evaluate_actions(obs, actions), theirs.evaluate_actions(obs, actions)):
+        assert torch.equal(a, b)  # type: ignore[arg-type]
+    # gSDE and separate extractors take ActorCriticPolicy's own code
+    assert LeanMlpPolicy(*args, use_sde=True)._lean_layers is None
+    assert LeanMlpPolicy(*args, share_features_extractor=False)._lean_layers is None

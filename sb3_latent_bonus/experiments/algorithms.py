@@ -1,4 +1,4 @@
-"""The algorithms the experiments train: SB3's PPO and a faster TRPO.
+"""The algorithms the experiments train: SB3's PPO and a faster TRPO, with a leaner MLP policy.
 
 :class:`FastTRPO` is sb3-contrib's ``TRPO`` with two changes to its policy step, found by
 profiling the ``paper`` preset on 2 cores (docs: "Experiments", *Throughput*):
@@ -19,18 +19,26 @@ profiling the ``paper`` preset on 2 cores (docs: "Experiments", *Throughput*):
    flatten) the critic's gradients are written out by hand (``manual_critic_grad=True``, the
    default): the same mean-squared-error gradient autograd computes, without building a graph
    per minibatch (equal to autograd's to float rounding, tested). Other critics use autograd.
+
+:class:`LeanMlpPolicy` is SB3's ``MlpPolicy`` (an ``ActorCriticPolicy``) whose ``forward`` and
+``evaluate_actions`` run the same tensor operations in the same order, with the same random
+draws, without building ``nn.Module`` calls and ``torch.distributions`` objects for each call:
+a run with it takes SB3's steps bit for bit (tested), at less Python overhead per rollout step.
+Every run of the experiments (PPO and TRPO) uses it.
 """
 
 from __future__ import annotations
 
 import copy
+import math
 import warnings
 from typing import Any
 
 import numpy as np
 import torch as th
 from sb3_contrib import TRPO
-from stable_baselines3.common.distributions import kl_divergence
+from stable_baselines3.common.distributions import DiagGaussianDistribution, kl_divergence
+from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 from torch.nn import functional as F
@@ -207,3 +215,88 @@ class _MLPCritic:
                 if k:
                     d_in = d_pre @ linear.weight
         return loss
+
+
+_LOG_SQRT_2PI = math.log(math.sqrt(2 * math.pi))
+
+
+def _mlp_layers(net: nn.Module) -> list[tuple[nn.Linear, Any]] | None:
+    """``net`` (an ``nn.Sequential`` of Linear layers, each followed by Tanh or ReLU) as
+    ``(linear, activation function)`` pairs; ``None`` for any other network."""
+    if not isinstance(net, nn.Sequential) or len(net) % 2:
+        return None
+    layers = list(net)
+    pairs = list(zip(layers[::2], layers[1::2]))
+    functions = {nn.Tanh: th.tanh, nn.ReLU: th.relu}
+    if not all(type(lin) is nn.Linear and type(act) in functions for lin, act in pairs):
+        return None
+    return [(lin, functions[type(act)]) for lin, act in pairs]  # type: ignore[misc]
+
+
+class LeanMlpPolicy(ActorCriticPolicy):
+    """SB3's ``MlpPolicy`` with a leaner ``forward`` and ``evaluate_actions`` (module docs).
+
+    It takes every argument of ``ActorCriticPolicy``. The lean path is used for what
+    ``MlpPolicy`` builds by default: Box observations through a flatten extractor shared by
+    actor and critic, Linear + Tanh/ReLU layers, a diagonal Gaussian without gSDE. Any other
+    configuration runs ``ActorCriticPolicy``'s own code.
+    """
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)
+        from gymnasium import spaces
+        from stable_baselines3.common.torch_layers import FlattenExtractor
+
+        pi = _mlp_layers(self.mlp_extractor.policy_net)
+        vf = _mlp_layers(self.mlp_extractor.value_net)
+        lean = (
+            isinstance(self.observation_space, spaces.Box)
+            and self.share_features_extractor
+            and type(self.features_extractor) is FlattenExtractor
+            and type(self.action_dist) is DiagGaussianDistribution
+            and not self.use_sde
+            and isinstance(self.action_net, nn.Linear)
+            and isinstance(self.value_net, nn.Linear)
+        )
+        self._lean_layers: tuple[list[tuple[nn.Linear, Any]], list[tuple[nn.Linear, Any]]] | None = None
+        if lean and pi is not None and vf is not None:
+            self._lean_layers = (pi, vf)
+        self._lean_heads: tuple[nn.Linear, nn.Linear] = (self.action_net, self.value_net)  # type: ignore[assignment]
+
+    def _lean_latents(self, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        """The actor's and critic's latents, as ``mlp_extractor(extract_features(obs))``."""
+        pi_layers, vf_layers = self._lean_layers or ([], [])
+        features = obs.float().flatten(1)
+        latent_pi = latent_vf = features
+        for linear, act in pi_layers:
+            latent_pi = act(F.linear(latent_pi, linear.weight, linear.bias))
+        for linear, act in vf_layers:
+            latent_vf = act(F.linear(latent_vf, linear.weight, linear.bias))
+        return latent_pi, latent_vf
+
+    def forward(self, obs: th.Tensor, deterministic: bool = False) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        if self._lean_layers is None:
+            return super().forward(obs, deterministic)
+        latent_pi, latent_vf = self._lean_latents(obs)
+        action_net, value_net = self._lean_heads
+        values = F.linear(latent_vf, value_net.weight, value_net.bias)
+        mean = F.linear(latent_pi, action_net.weight, action_net.bias)
+        std = th.ones_like(mean) * self.log_std.exp()
+        if deterministic:
+            actions = mean
+        else:  # Normal.rsample's draw
+            actions = mean + th.empty(mean.shape, dtype=mean.dtype, device=mean.device).normal_() * std
+        log_prob = (-((actions - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI).sum(dim=1)
+        return actions.reshape((-1, *self.action_space.shape)), values, log_prob  # type: ignore[misc]
+
+    def evaluate_actions(self, obs: Any, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
+        if self._lean_layers is None:
+            return super().evaluate_actions(obs, actions)
+        latent_pi, latent_vf = self._lean_latents(obs)
+        action_net, value_net = self._lean_heads
+        mean = F.linear(latent_pi, action_net.weight, action_net.bias)
+        std = th.ones_like(mean) * self.log_std.exp()
+        log_prob = (-((actions - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI).sum(dim=1)
+        values = F.linear(latent_vf, value_net.weight, value_net.bias)
+        entropy = (0.5 + 0.5 * math.log(2 * math.pi) + th.log(std)).sum(dim=1)
+        return values, log_prob, entropy

@@ -40,7 +40,7 @@ def train_explorer(
     import torch
 
     from sb3_latent_bonus.envs.vector import make_pusher_vec_env
-    from sb3_latent_bonus.experiments.algorithms import FastTRPO
+    from sb3_latent_bonus.experiments.algorithms import FastTRPO, LeanMlpPolicy
     from sb3_latent_bonus.experiments.run import ALGO_DEFAULTS
 
     row = get_method(method)
@@ -49,7 +49,7 @@ def train_explorer(
     torch.set_num_threads(1)
     venv = make_pusher_vec_env(n_envs=n_envs, seed=seed, env_kwargs={"task_id": task_id})
     setup = row.apply(venv, venv.get_attr("layout", [0])[0], encoder=encoder, beta=beta, pure_exploration=True)
-    model = FastTRPO("MlpPolicy", setup.venv, n_steps=n_steps, seed=seed, device="cpu", **ALGO_DEFAULTS["trpo"])
+    model = FastTRPO(LeanMlpPolicy, setup.venv, n_steps=n_steps, seed=seed, device="cpu", **ALGO_DEFAULTS["trpo"])
     model.learn(total_steps, callback=setup.callbacks)
     return model
 

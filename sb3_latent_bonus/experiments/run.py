@@ -27,7 +27,9 @@ METHODS = tuple(METHOD_TABLE)
 #: still but learnt less there (docs: "Experiments", *Throughput*), so they are opt-in
 #: (:data:`FAST_SETTINGS`). Since 0.4 both use torch's fused Adam (the same update to float
 #: rounding, cheaper on CPU); a run's ``algo_kwargs["policy_kwargs"]`` is merged into
-#: :data:`POLICY_DEFAULTS` key by key.
+#: :data:`POLICY_DEFAULTS` key by key. Since 0.4 the policy is
+#: :class:`~sb3_latent_bonus.experiments.algorithms.LeanMlpPolicy`: ``MlpPolicy``'s steps bit for
+#: bit, with less overhead per call.
 ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
     "trpo": {
         "target_kl": 0.02,
@@ -233,7 +235,7 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
 
     from sb3_latent_bonus import ENV_ID
     from sb3_latent_bonus.envs.vector import make_pusher_vec_env
-    from sb3_latent_bonus.experiments.algorithms import FastTRPO
+    from sb3_latent_bonus.experiments.algorithms import FastTRPO, LeanMlpPolicy
     from sb3_latent_bonus.wrappers import VecLatentEntropyBonus
 
     out = Path(out_dir)
@@ -272,7 +274,7 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
     # builds them from its own outputs only, whose finiteness its losses would show.
     torch.distributions.Distribution.set_default_validate_args(False)
     algo_class: Any = FastTRPO if spec.algo == "trpo" else PPO
-    model = algo_class("MlpPolicy", setup.venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
+    model = algo_class(LeanMlpPolicy, setup.venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
     use_tb = tensorboard_available() if tensorboard is None else tensorboard
     if use_tb and not tensorboard_available():
         raise ValueError('tensorboard=True needs the tensorboard package: pip install "sb3-latent-bonus[tensorboard]"')
