@@ -207,3 +207,24 @@ def test_every_example_config_is_a_valid_grid(path: Path) -> None:
 
     config = config_with("paper", yaml.safe_load(path.read_text()))
     assert config.n_new >= 1 and set(config.methods) <= set(METHODS)
+
+
+def test_env_kwargs_reach_every_run_and_the_prior_collection(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from sb3_latent_bonus.envs import collect
+    from sb3_latent_bonus.experiments.benchmark import run_specs
+
+    config = replace(TINY, env_kwargs={"reward_type": "binary"})
+    assert BenchmarkConfig.from_dict(json.loads(json.dumps(config.__dict__))) == config
+    assert {json.dumps(s.env_kwargs) for s in run_specs(config, "enc.pt")} == {'{"reward_type": "binary"}'}
+    seen: dict[str, object] = {}
+
+    def fake_collect(*args: object, **kwargs: object) -> None:
+        seen.update(kwargs)
+        raise KeyboardInterrupt  # stop before the encoder
+
+    monkeypatch.setattr(collect, "collect_prior_tasks", fake_collect)
+    with pytest.raises(KeyboardInterrupt):
+        run_benchmark(config, tmp_path, n_jobs=1)
+    assert seen["env_kwargs"] == {"reward_type": "binary"}
+    with pytest.raises(ValueError, match="env_kwargs must not set task_id"):
+        replace(TINY, env_kwargs={"task_id": 3})

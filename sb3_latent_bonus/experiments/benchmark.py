@@ -64,6 +64,8 @@ class BenchmarkConfig:
         :class:`~sb3_latent_bonus.bonus.BonusModel`, e.g. ``{"normalize": "refit"}``.
     :param task_set: ``"new"`` (the reported new tasks) or ``"validation"`` (validation tasks,
         ids from 2,000,000: for tuning settings without looking at the reported tasks).
+    :param env_kwargs: more arguments of the env (e.g. ``{"reward_type": "binary"}``), the same
+        for the prior tasks' collection and for every run.
     """
 
     algo: str = "trpo"
@@ -82,6 +84,7 @@ class BenchmarkConfig:
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
     task_set: str = "new"
     bonus_kwargs: dict[str, Any] = field(default_factory=dict)
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.task_set not in TASK_SETS:
@@ -89,6 +92,8 @@ class BenchmarkConfig:
         unknown = [m for m in self.methods if m not in METHODS]
         if unknown:
             raise ValueError(f"methods must be among {METHODS}, got {unknown}")
+        if "task_id" in self.env_kwargs:
+            raise ValueError("env_kwargs must not set task_id: the grid sets each run's task")
         for name in ("n_prior", "n_new", "seeds", "total_steps", "prior_steps", "encoder_epochs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
@@ -110,6 +115,7 @@ class BenchmarkConfig:
             encoder=encoder if method == "latent" else None,
             algo_kwargs=dict(self.algo_kwargs),
             bonus_kwargs=dict(self.bonus_kwargs) if method in BONUS_METHODS else {},
+            env_kwargs=dict(self.env_kwargs),
         )
 
     @classmethod
@@ -191,7 +197,13 @@ def run_benchmark(
         encoder_path = out / "encoder.pt"
         if not encoder_path.exists():
             progress(f"[prior] collecting {config.n_prior} prior tasks x {config.prior_steps} steps")
-            collect_prior_tasks(out / "prior", task_split(config.n_prior, 0).prior, config.prior_steps, n_jobs=n_jobs)
+            collect_prior_tasks(
+                out / "prior",
+                task_split(config.n_prior, 0).prior,
+                config.prior_steps,
+                n_jobs=n_jobs,
+                env_kwargs=dict(config.env_kwargs) or None,
+            )
             progress("[encoder] training")
             trained = train_encoder_files(
                 out / "prior", encoder_path, inputs="no-goal", epochs=config.encoder_epochs, progress=False
