@@ -100,12 +100,37 @@ class _LatentBuffer:
         return np.concatenate(list(self._parts)) if self._parts else np.zeros((0, 0), np.float32)
 
 
-def _winsorized(scores: np.ndarray, reach: float) -> np.ndarray:
-    """``scores`` clipped to the median plus or minus ``reach`` robust standard deviations
-    (1.4826 x the median absolute deviation); unchanged when that deviation is 0."""
+#: a refit's score this many robust standard deviations from its median (the deviation floored
+#: at 1, so near-constant scores do not count) makes the model warn, without ``bonus_clip``,
+#: that the normaliser is being inflated: a ``-ELBO`` 1e6 nats above the median is no rare
+#: state but a broken observation (an observation of 1e30 gives about 1e60).
+OUTLIER_WARNING_REACH = 1e6
+
+
+def _robust_spread(scores: np.ndarray) -> tuple[float, float]:
+    """The median of ``scores`` and their robust standard deviation (1.4826 x the median
+    absolute deviation); the deviation is 0 for no scores or a non-finite spread."""
+    if len(scores) == 0:
+        return 0.0, 0.0
     median = float(np.median(scores))
     spread = 1.4826 * float(np.median(np.abs(scores - median)))
-    if spread == 0.0 or not np.isfinite(spread):
+    return median, spread if np.isfinite(spread) else 0.0
+
+
+def _outlier_reach(scores: np.ndarray) -> float:
+    """How many robust standard deviations (floored at 1) the score farthest from the median
+    lies from it; 0 for no scores."""
+    if len(scores) == 0:
+        return 0.0
+    median, spread = _robust_spread(scores)
+    return float(np.max(np.abs(scores - median))) / max(spread, 1.0)
+
+
+def _winsorized(scores: np.ndarray, reach: float) -> np.ndarray:
+    """``scores`` clipped to the median plus or minus ``reach`` robust standard deviations;
+    unchanged when that deviation is 0."""
+    median, spread = _robust_spread(scores)
+    if spread == 0.0:
         return scores
     return np.clip(scores, median - reach * spread, median + reach * spread)
 
@@ -219,6 +244,7 @@ class BonusModel:
         self._pending = _LatentBuffer(max_pending)
         self._since_fit = 0
         self._warned = False
+        self._outlier_warned = False
         #: True once a callback that refits after every rollout manages this model.
         self.refit_attached = False
 
@@ -333,6 +359,17 @@ class BonusModel:
         if self.normalize_mode == "refit":
             self.normalizer = RunningMeanStd(shape=())
         scores = self.density.score(z)
+        if self.bonus_clip is None and self.normalize and not self._outlier_warned:
+            reach = _outlier_reach(scores)
+            if reach > OUTLIER_WARNING_REACH:
+                self._outlier_warned = True
+                warnings.warn(
+                    f"refit {self.iteration + 1}: one latent's score lies {reach:.3g} robust standard deviations "
+                    "from the median (a huge but finite observation?); it inflates the bonus normaliser for good, "
+                    "so every later bonus is about 0. Pass bonus_clip=10 (robust normalisation) or fix the "
+                    "observation",
+                    stacklevel=2,
+                )
         self.normalizer.update(scores if self.bonus_clip is None else _winsorized(scores, self.bonus_clip))
         self.iteration += 1
         return FitResult(loss=loss, n_latents=len(z), iteration=self.iteration)
@@ -377,6 +414,7 @@ class BonusModel:
             "pending": torch.from_numpy(self._pending.peek()),
             "since_fit": self._since_fit,
             "warned": self._warned,
+            "outlier_warned": self._outlier_warned,
         }
 
     @classmethod
@@ -407,6 +445,7 @@ class BonusModel:
             model._pending.add(pending.numpy())
         model._since_fit = int(state.get("since_fit", 0))
         model._warned = bool(state.get("warned", False))
+        model._outlier_warned = bool(state.get("outlier_warned", False))
         return model
 
     def save(self, path: str | Path) -> Path:

@@ -257,10 +257,14 @@ def test_robust_normalisation_survives_a_huge_finite_observation() -> None:
     plain, robust = _fitted_model(), _fitted_model(bonus_clip=10.0)
     rollout = rng.normal(0, 0.3, size=(500, 3))
     rollout[::100, 0] = 1e30  # once per 100-step episode
-    for model in (plain, robust):
-        model.bonus(rollout)
-        model.fit()
-    assert plain.normalizer_std > 1e50  # the plain normaliser is ruined for good
+    plain.bonus(rollout)
+    with pytest.warns(UserWarning, match=r"robust standard deviations from the median .* Pass bonus_clip=10"):
+        plain.fit()
+    robust.bonus(rollout)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # robust normalisation: no warning
+        robust.fit()
+    assert plain.normalizer_std > 1e50  # the plain normaliser is ruined for good (and it said so)
     assert robust.normalizer_std < 1e3
     normal = rng.normal(0, 0.3, size=(8, 3))
     assert np.abs(plain.bonus(normal)).max() < 1e-40  # every later bonus about 0
@@ -307,3 +311,24 @@ def test_without_a_callback_the_warning_comes_after_one_default_rollout() -> Non
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         attached.bonus(np.zeros((20_000, 2)))  # long rollouts are fine while a callback refits
+
+
+def test_ordinary_refits_do_not_warn_of_outliers() -> None:
+    rng = np.random.default_rng(1)
+    model = _fitted_model()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for _ in range(3):
+            model.bonus(rng.standard_t(2, size=(500, 3)))  # heavy tails, but no absurd value
+            model.fit()
+
+
+def test_near_constant_scores_with_one_rare_state_do_not_warn() -> None:
+    """Most of a rollout at one latent (an object that never moved) and one far but real state."""
+    model = _fitted_model()
+    rollout = np.zeros((500, 3))
+    rollout[7] = [3.0, -2.0, 1.0]
+    model.bonus(rollout)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model.fit()
