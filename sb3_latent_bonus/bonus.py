@@ -20,7 +20,7 @@ import torch
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 
 from sb3_latent_bonus.episodes import SuccessGate
-from sb3_latent_bonus.features import FeatureMap, feature_map_from_dict
+from sb3_latent_bonus.features import FeatureMap, ObsBatch, feature_map_from_dict
 from sb3_latent_bonus.novelty import NOVELTY_MODELS, make_novelty_model, novelty_model_from_state_dict
 from sb3_latent_bonus.schedules import BetaSchedule, make_schedule
 from sb3_latent_bonus.serialization import check_finite, load_state, save_state
@@ -105,6 +105,19 @@ class _LatentBuffer:
 #: that the normaliser is being inflated: a ``-ELBO`` 1e6 nats above the median is no rare
 #: state but a broken observation (an observation of 1e30 gives about 1e60).
 OUTLIER_WARNING_REACH = 1e6
+
+
+def _numeric_finite(values: Any, key: str | None = None) -> np.ndarray:
+    """``values`` as an array, refused unless numeric and finite (``key``: its Dict key)."""
+    array = np.asarray(values)
+    where = "" if key is None else f"[{key!r}]"
+    if array.dtype.kind not in "fiub":
+        raise ValueError(
+            f"observations{where} must be numeric arrays, got dtype {array.dtype}; a FeatureMap written for "
+            "these observations must turn them into numbers first (BonusModel(feature_map=...))"
+        )
+    check_finite(array, f"observation{where}")
+    return array
 
 
 def _robust_spread(scores: np.ndarray) -> tuple[float, float]:
@@ -271,29 +284,28 @@ class BonusModel:
 
     # ------------------------------------------------------------ scoring
 
-    def bonus(self, obs: np.ndarray) -> np.ndarray:
+    def bonus(self, obs: ObsBatch) -> np.ndarray:
         """The weighted bonuses ``beta * -ELBO(phi(obs)) / std`` of a batch of raw observations
-        ``(n, obs_dim)``, shape ``(n,)``: the hot path.
+        ``(n, obs_dim)`` (for a feature map that reads them: ``(n, *shape)``, or a dict of such
+        arrays for a ``Dict`` space), shape ``(n,)``: the hot path.
 
         ``-ELBO`` is that of the VAE of the last refit (the bonus is 0 before the first) and
         ``std`` the normaliser's (fixed between refits). In training mode the latents are kept
         for the next refit and the bonuses counted in :attr:`stats`.
         """
-        obs = np.asarray(obs)
-        if obs.dtype.kind not in "fiub":
-            raise ValueError(
-                f"observations must be numeric arrays, got dtype {obs.dtype}; a FeatureMap written for these "
-                "observations must turn them into numbers first (BonusModel(feature_map=...))"
-            )
-        needed = self.feature_map.input_dim
-        if needed is not None and (obs.ndim != 2 or obs.shape[1] != needed):
-            raise ValueError(
-                f"observations have shape {obs.shape[1:] if obs.ndim > 1 else obs.shape} but "
-                f"{type(self.feature_map).__name__} reads {needed} values each; does the env return "
-                "observations of its declared observation_space?"
-            )
-        check_finite(obs, "observation")
-        z = self.feature_map(obs)
+        checked: ObsBatch
+        if isinstance(obs, dict):  # a Dict space, for a feature map that reads it (FeatureMap docs)
+            checked = {key: _numeric_finite(value, key) for key, value in obs.items()}
+        else:
+            checked = array = _numeric_finite(obs)
+            needed = self.feature_map.input_dim
+            if needed is not None and (array.ndim != 2 or array.shape[1] != needed):
+                raise ValueError(
+                    f"observations have shape {array.shape[1:] if array.ndim > 1 else array.shape} but "
+                    f"{type(self.feature_map).__name__} reads {needed} values each; does the env return "
+                    "observations of its declared observation_space?"
+                )
+        z = self.feature_map(checked)
         density = self._density
         if density is None or density.n_fits == 0:
             raw = weighted = np.zeros(len(z))

@@ -14,6 +14,7 @@ from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, unwrap_vec_wrapper
 
 from sb3_latent_bonus.bonus import BonusModel, BonusStats
+from sb3_latent_bonus.features import map_batch
 from sb3_latent_bonus.wrappers import LatentEntropyBonusWrapper, VecLatentEntropyBonus
 
 BonusWrapper = LatentEntropyBonusWrapper | VecLatentEntropyBonus
@@ -145,13 +146,13 @@ class VAERetrainCallback(BaseCallback):
     def _relabel(self, wrapper: VecLatentEntropyBonus) -> None:
         obs = wrapper.pop_rollout_observations()
         buffer = self.model.rollout_buffer  # type: ignore[attr-defined]
-        steps, n_envs = obs.shape[:2]
+        steps, n_envs = next(iter(obs.values())).shape[:2] if isinstance(obs, dict) else obs.shape[:2]
         if (steps, n_envs) != (buffer.buffer_size, buffer.n_envs):
             raise RuntimeError(
                 f"VecLatentEntropyBonus recorded {steps} steps x {n_envs} envs but the rollout buffer holds "
                 f"{buffer.buffer_size} x {buffer.n_envs}; was the env stepped outside collect_rollouts?"
             )
-        weighted = wrapper.bonus_model.bonus(obs.reshape(steps * n_envs, *obs.shape[2:]))
+        weighted = wrapper.bonus_model.bonus(map_batch(lambda a: a.reshape(steps * n_envs, *a.shape[2:]), obs))
         bonus = weighted.reshape(steps, n_envs).astype(buffer.rewards.dtype)
         task_rewards, task_advantages = np.abs(buffer.rewards).sum(), buffer.advantages.copy()
         buffer.rewards += bonus

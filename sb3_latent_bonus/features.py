@@ -14,9 +14,48 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+#: A batch of observations as the bonus sees it: an array ``(n, *shape)``, or for a ``Dict``
+#: observation space a dict of such arrays, one per key (as SB3's VecEnvs return them).
+ObsBatch = np.ndarray | dict[str, np.ndarray]
+
+
+def map_batch(fn: Callable[[np.ndarray], np.ndarray], batch: Any) -> Any:
+    """``fn`` applied to the array, or to every array of a dict batch."""
+    if isinstance(batch, dict):
+        return {key: fn(value) for key, value in batch.items()}
+    return fn(batch)
+
+
+def batch_rows(batch: Any) -> int:
+    """Number of observations in a batch (the first dimension)."""
+    if isinstance(batch, dict):
+        return len(next(iter(batch.values()))) if batch else 0
+    return len(batch)
+
+
+def set_batch_row(batch: Any, i: int, row: Any) -> None:
+    """Put the single observation ``row`` at index ``i`` of ``batch``, in place."""
+    if isinstance(batch, dict):
+        for key, value in batch.items():
+            value[i] = row[key]
+    else:
+        batch[i] = row
+
+
+def stack_batches(batches: Sequence[Any]) -> Any:
+    """Stack equal-sized batches along a new first axis (``(len(batches), n, ...)``)."""
+    if batches and isinstance(batches[0], dict):
+        return {key: np.stack([b[key] for b in batches]) for key in batches[0]}
+    return np.stack(batches)
+
 
 class FeatureMap(ABC):
-    """Maps a batch of raw observations ``(n, obs_dim)`` to features ``(n, output_dim)``."""
+    """Maps a batch of raw observations ``(n, obs_dim)`` to features ``(n, output_dim)``.
+
+    A map written for image (multi-dimensional ``Box``) or ``Dict`` observations accepts their
+    space in :meth:`check_observation_space`; its ``__call__`` then gets whole observations
+    ``(n, *shape)``, or for a ``Dict`` space a dict of such arrays, one per key.
+    """
 
     #: name used in saved files, to rebuild the map with :func:`feature_map_from_dict`.
     kind: str = ""
@@ -27,8 +66,8 @@ class FeatureMap(ABC):
         """Size of a feature vector."""
 
     @abstractmethod
-    def __call__(self, obs: np.ndarray) -> np.ndarray:
-        """Features of a batch of observations, float64 NumPy ``(n, output_dim)``."""
+    def __call__(self, obs: Any) -> np.ndarray:
+        """Features of a batch of observations (:data:`ObsBatch`), float64 NumPy ``(n, output_dim)``."""
 
     def check_observation_space(self, space: spaces.Space) -> None:
         """Raise ``ValueError`` if this map cannot read observations of ``space``.
@@ -37,9 +76,10 @@ class FeatureMap(ABC):
         """
         if isinstance(space, spaces.Dict):
             raise ValueError(
-                f"the bonus wrappers read array observations, got {space}; flatten a Dict space first "
-                "(gymnasium.wrappers.FlattenObservation) and pick its parts with encoder=[indices] or "
-                "encoder=YourFeatureMap()"
+                f"{type(self).__name__} reads array observations, got {space}; flatten a Dict space first "
+                "(gymnasium.wrappers.FlattenObservation) and pick its parts with encoder=[indices], or pass "
+                "encoder=YourFeatureMap(): a sb3_latent_bonus.FeatureMap subclass whose check_observation_space "
+                "accepts the Dict space and whose __call__ reads a dict of batched arrays"
             )
         if not isinstance(space, spaces.Box) or len(space.shape) != 1:
             raise ValueError(

@@ -21,7 +21,14 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 from sb3_latent_bonus.bonus import BonusModel, load_bonus_file, save_bonus_file
 from sb3_latent_bonus.episodes import EpisodeTracker, SuccessGate
-from sb3_latent_bonus.features import FeatureMap, IdentityFeatures, SliceFeatures
+from sb3_latent_bonus.features import (
+    FeatureMap,
+    IdentityFeatures,
+    SliceFeatures,
+    map_batch,
+    set_batch_row,
+    stack_batches,
+)
 from sb3_latent_bonus.schedules import BetaSchedule
 
 SCORING_MODES = ("auto", "step", "rollout")
@@ -167,7 +174,7 @@ class LatentEntropyBonusWrapper(_BonusState, gym.Wrapper[Any, Any, Any, Any]):
         obs, reward, terminated, truncated, info = self.env.step(action)
         extrinsic = float(reward)
         _check_rewards(np.array([extrinsic]))
-        bonus = float(self.bonus_model.bonus(np.asarray(obs)[None])[0])
+        bonus = float(self.bonus_model.bonus(map_batch(lambda a: np.asarray(a)[None], obs))[0])
         info["extrinsic_reward"] = extrinsic
         info["exploration_bonus"] = bonus
         self.episodes.step(np.array([extrinsic]))
@@ -265,11 +272,15 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
         self.deferred = self.scoring != "step"
         return self.deferred
 
-    def pop_rollout_observations(self) -> np.ndarray:
-        """The observations recorded since the last call, ``(steps, n_envs, obs_dim)``."""
+    def pop_rollout_observations(self) -> Any:
+        """The observations recorded since the last call, ``(steps, n_envs, *obs_shape)`` (for a
+        ``Dict`` space a dict of such arrays)."""
         if not self._rollout_obs:
-            return np.zeros((0, self.num_envs, *(self.observation_space.shape or ())))
-        out = np.stack(self._rollout_obs)
+            space = self.observation_space
+            if isinstance(space, gym.spaces.Dict):
+                return {k: np.zeros((0, self.num_envs, *(sub.shape or ()))) for k, sub in space.spaces.items()}
+            return np.zeros((0, self.num_envs, *(space.shape or ())))
+        out = stack_batches(self._rollout_obs)
         self._rollout_obs = []
         return out
 
@@ -282,17 +293,12 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
                 "its own error, if it printed one, is above. Try DummyVecEnv to see the env's traceback here"
             ) from exc
         ended = np.flatnonzero(dones)
-        produced = np.array(obs, copy=True)
-        declared = self.observation_space.shape
-        if declared is not None and produced.shape[1:] != declared:
-            raise ValueError(
-                f"the envs returned observations of shape {produced.shape[1:]}, but their observation_space "
-                f"declares {declared}; fix the env (the bonus reads observations of the declared shape)"
-            )
+        produced = map_batch(lambda a: np.array(a, copy=True), obs)
+        self._check_shapes(produced)
         for i in ended:
             terminal = infos[i].get("terminal_observation")
             if terminal is not None:
-                produced[i] = terminal
+                set_batch_row(produced, int(i), terminal)
         model = self.bonus_model
         extrinsic = np.asarray(rewards, dtype=np.float64)
         _check_rewards(extrinsic)
@@ -311,6 +317,22 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
         for j in ended.tolist():
             self.episodes.end(j, infos[j])
         return obs, total, dones, infos
+
+    def _check_shapes(self, obs: Any) -> None:
+        """Refuse observations whose shape is not the declared space's (every key of a Dict)."""
+        space = self.observation_space
+        pairs = (
+            [(f"[{k!r}]", obs.get(k), sub.shape) for k, sub in space.spaces.items()]
+            if isinstance(space, gym.spaces.Dict) and isinstance(obs, dict)
+            else [("", obs, space.shape)]
+        )
+        for where, array, declared in pairs:
+            got = None if array is None else np.shape(array)[1:]
+            if declared is not None and got != declared:
+                raise ValueError(
+                    f"the envs returned observations{where} of shape {got}, but their observation_space "
+                    f"declares {declared}; fix the env (the bonus reads observations of the declared shape)"
+                )
 
     @classmethod
     def load(cls, path: str | Path, venv: VecEnv, **kwargs: Any) -> VecLatentEntropyBonus:

@@ -111,6 +111,94 @@ def test_the_advice_for_dict_observations_works() -> None:
     assert venv.bonus_model.iteration == 2
 
 
+class _DictCounterEnv(CounterEnv):
+    """CounterEnv's observation as a Dict: {"t": [t / 10], "image": a 3x3 image of t}."""
+
+    def __init__(self) -> None:
+        import gymnasium as gym
+
+        super().__init__(length=6)
+        self.observation_space = gym.spaces.Dict(
+            {"t": gym.spaces.Box(-10, 10, (1,), np.float32), "image": gym.spaces.Box(0, 255, (3, 3), np.uint8)}
+        )
+
+    def _obs(self) -> dict:  # type: ignore[override]
+        return {"t": np.array([self.t / 10.0], np.float32), "image": np.full((3, 3), self.t, np.uint8)}
+
+
+def _dict_feature_map(seen: list) -> object:
+    import gymnasium as gym
+
+    from sb3_latent_bonus import FeatureMap
+
+    class TAndMeanPixel(FeatureMap):
+        kind = "t-and-mean-pixel"
+
+        @property
+        def output_dim(self) -> int:
+            return 2
+
+        def check_observation_space(self, space: gym.spaces.Space) -> None:
+            if not (isinstance(space, gym.spaces.Dict) and set(space.spaces) == {"t", "image"}):
+                raise ValueError(f"TAndMeanPixel reads Dict(t, image) observations, got {space}")
+
+        def __call__(self, obs: dict) -> np.ndarray:
+            seen.append({k: v.copy() for k, v in obs.items()})
+            pixels = obs["image"].reshape(len(obs["image"]), -1).mean(1)
+            return np.stack([obs["t"][:, 0], pixels / 10.0], axis=1).astype(np.float64)
+
+        def to_dict(self) -> dict:
+            return {"kind": self.kind}
+
+    return TAndMeanPixel()
+
+
+@pytest.mark.parametrize("scoring", ["auto", "step"])
+def test_a_users_feature_map_reads_dict_observations(scoring: str) -> None:
+    """Whole Dict batches reach the map, episode ends scored at their real last observation."""
+    seen: list[dict] = []
+    venv = VecLatentEntropyBonus(
+        DummyVecEnv([_DictCounterEnv, _DictCounterEnv]), encoder=_dict_feature_map(seen), beta=1.0, scoring=scoring
+    )
+    PPO("MultiInputPolicy", venv, n_steps=12, batch_size=24, n_epochs=1, seed=0, device="cpu").learn(
+        48, callback=VAERetrainCallback()
+    )
+    assert venv.bonus_model.iteration == 2
+    if scoring == "auto":  # one batch per rollout: 12 steps x 2 envs
+        assert [len(b["t"]) for b in seen] == [24, 24]
+    ts = np.concatenate([b["t"][:, 0] for b in seen])
+    images = np.concatenate([b["image"] for b in seen])
+    assert set(np.round(ts * 10).astype(int)) == {1, 2, 3, 4, 5, 6}  # t = 6 is each episode's terminal step
+    assert (images == np.round(ts * 10)[:, None, None]).all()  # image and t from the same step
+
+
+def test_the_gym_wrapper_passes_dict_observations_to_the_map() -> None:
+    seen: list[dict] = []
+    env = LatentEntropyBonusWrapper(_DictCounterEnv(), encoder=_dict_feature_map(seen), beta=1.0)
+    env.reset(seed=0)
+    env.step(np.zeros(1, np.float32))
+    assert seen[0]["t"].shape == (1, 1) and seen[0]["image"].shape == (1, 3, 3)
+
+
+def test_dict_observations_of_the_wrong_shape_or_dtype_are_named_by_key() -> None:
+    import gymnasium as gym
+
+    dummy = DummyVecEnv([_DictCounterEnv])  # its envs return t of shape (1,); it now declares (2,)
+    dummy.observation_space = gym.spaces.Dict(
+        {"t": gym.spaces.Box(-10, 10, (2,), np.float32), "image": gym.spaces.Box(0, 255, (3, 3), np.uint8)}
+    )
+    venv = VecLatentEntropyBonus(dummy, encoder=_dict_feature_map([]), scoring="step")
+    venv.reset()
+    declared = r"observations\['t'\] of shape \(1,\), but their observation_space declares \(2,\)"
+    with pytest.raises(ValueError, match=declared):
+        venv.step(np.zeros((1, 1), np.float32))
+    model = venv.bonus_model
+    with pytest.raises(ValueError, match=r"observations\['image'\] must be numeric arrays, got dtype <U1"):
+        model.bonus({"t": np.zeros((1, 1)), "image": np.array([["a"]])})
+    with pytest.raises(ValueError, match=r"observation\['t'\] contains NaN or inf"):
+        model.bonus({"t": np.full((1, 1), np.nan), "image": np.zeros((1, 3, 3))})
+
+
 def test_a_users_feature_map_for_image_observations_gets_whole_images() -> None:
     import gymnasium as gym
 
