@@ -179,3 +179,64 @@ def test_the_lean_policy_matches_mlp_policy_per_call_and_falls_back_elsewhere() 
     # gSDE and separate extractors take ActorCriticPolicy's own code
     assert LeanMlpPolicy(*args, use_sde=True)._lean_layers is None
     assert LeanMlpPolicy(*args, share_features_extractor=False)._lean_layers is None
+
+
+def _trpo_with_fused_adam(steps: int = 512) -> FastTRPO:
+    model = FastTRPO(
+        "MlpPolicy",
+        _venv(),
+        n_steps=64,
+        batch_size=100,
+        n_critic_updates=3,
+        seed=0,
+        device="cpu",
+        policy_kwargs={"optimizer_kwargs": {"fused": True}},
+    )
+    model.learn(steps)
+    return model
+
+
+def test_the_direct_fused_adam_step_is_torch_optims_bit_for_bit(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Critic steps through _DirectFusedAdam equal optimizer.step()'s exactly: parameters and
+    Adam's state after 512 steps (2 updates of 3 epochs of 3 minibatches)."""
+    from sb3_latent_bonus.experiments import algorithms
+
+    calls = []
+    real_step = algorithms._DirectFusedAdam.step
+
+    def counted(self: object) -> None:
+        calls.append(1)
+        real_step(self)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(algorithms._DirectFusedAdam, "step", counted)
+    direct = _trpo_with_fused_adam()
+    assert len(calls) == 2 * (3 * 3 - 1)  # 2 updates of 9 minibatch steps: all but the first of each
+    monkeypatch.setattr(algorithms._DirectFusedAdam, "of", classmethod(lambda cls, *a: None))
+    through_torch = _trpo_with_fused_adam()
+    for (name, a), b in zip(direct.policy.state_dict().items(), through_torch.policy.state_dict().values()):
+        assert torch.equal(a, b), name
+    ours, theirs = direct.policy.optimizer.state_dict()["state"], through_torch.policy.optimizer.state_dict()["state"]
+    assert ours.keys() == theirs.keys()
+    for key in ours:
+        for field in ("step", "exp_avg", "exp_avg_sq"):
+            assert torch.equal(ours[key][field], theirs[key][field]), (key, field)
+
+
+def test_the_direct_adam_step_is_only_taken_for_plain_fused_adam() -> None:
+    from sb3_latent_bonus.experiments.algorithms import _DirectFusedAdam, _MLPCritic
+
+    model = _trpo_with_fused_adam(256)
+    critic = _MLPCritic.of(model.policy)
+    assert critic is not None
+    optimizer = model.policy.optimizer
+    assert _DirectFusedAdam.of(optimizer, critic.parameters) is not None
+    optimizer.param_groups[0]["amsgrad"] = True
+    assert _DirectFusedAdam.of(optimizer, critic.parameters) is None
+    optimizer.param_groups[0]["amsgrad"] = False
+    handle = optimizer.register_step_post_hook(lambda *args: None)
+    assert _DirectFusedAdam.of(optimizer, critic.parameters) is None  # hooks: torch.optim's own step
+    handle.remove()
+    plain = FastTRPO("MlpPolicy", _venv(), n_steps=64, device="cpu")  # torch's default (unfused) Adam
+    plain_critic = _MLPCritic.of(plain.policy)
+    assert plain_critic is not None
+    assert _DirectFusedAdam.of(plain.policy.optimizer, plain_critic.parameters) is None

@@ -19,6 +19,10 @@ profiling the ``paper`` preset on 2 cores (docs: "Experiments", *Throughput*):
    flatten) the critic's gradients are written out by hand (``manual_critic_grad=True``, the
    default): the same mean-squared-error gradient autograd computes, without building a graph
    per minibatch (equal to autograd's to float rounding, tested). Other critics use autograd.
+   The gradients are written into the same tensors every step, and with a plain fused Adam (the
+   presets' optimizer) each step after an update's first calls the two operations
+   ``optimizer.step()`` ends in directly (``_DirectFusedAdam``: the same update bit for bit,
+   tested), without ``torch.optim``'s per-call dispatch.
 
 :class:`LeanMlpPolicy` is SB3's ``MlpPolicy`` (an ``ActorCriticPolicy``) whose ``forward`` and
 ``evaluate_actions`` run the same tensor operations in the same order, with the same random
@@ -97,8 +101,10 @@ class FastTRPO(TRPO):
         returns = buffer.to_torch(buffer.returns).flatten()
         optimizer = self.policy.optimizer
         critic = _MLPCritic.of(self.policy) if self.manual_critic_grad else None
+        direct: _DirectFusedAdam | None = None
         if critic is not None:
             optimizer.zero_grad()  # the actor's parameters keep no gradient: the step skips them
+            critic.allocate_grads()
         losses = []
         for _ in range(self.n_critic_updates):
             indices = th.as_tensor(np.random.permutation(n))  # noqa: NPY002  (RolloutBuffer.get's generator)
@@ -106,7 +112,11 @@ class FastTRPO(TRPO):
                 batch = indices[start : start + batch_size]
                 if critic is not None:
                     losses.append(critic.set_mse_grad(obs[batch], returns[batch]))
-                    optimizer.step()
+                    if direct is not None:
+                        direct.step()
+                    else:  # the first step creates Adam's state; later ones may skip torch.optim's dispatch
+                        optimizer.step()
+                        direct = _DirectFusedAdam.of(optimizer, critic.parameters)
                     continue
                 value_loss = F.mse_loss(returns[batch], self.policy.predict_values(obs[batch]).flatten())
                 losses.append(value_loss.detach())
@@ -191,9 +201,21 @@ class _MLPCritic:
             return None
         return cls(hidden, head)  # type: ignore[arg-type]
 
+    @property
+    def parameters(self) -> list[th.Tensor]:
+        """The critic's parameters, each layer's weight then bias, the head last."""
+        return [p for linear in [*(lin for lin, _ in self.hidden), self.head] for p in (linear.weight, linear.bias)]
+
+    def allocate_grads(self) -> None:
+        """Give every critic parameter a ``.grad`` tensor that :meth:`set_mse_grad` fills in place."""
+        for param in self.parameters:
+            if param.grad is None:
+                param.grad = th.zeros_like(param)
+
     def set_mse_grad(self, obs: th.Tensor, returns: th.Tensor) -> th.Tensor:
         """Set the ``.grad`` of every critic parameter to the gradient of
-        ``mse(returns, V(obs))``; returns that loss."""
+        ``mse(returns, V(obs))`` (in place where :meth:`allocate_grads` gave it one); returns
+        that loss."""
         with th.no_grad():
             inputs = [obs.flatten(1).float()]
             for linear, act in self.hidden:
@@ -203,18 +225,100 @@ class _MLPCritic:
             error = values - returns
             loss = error.square().mean()
             d_out = (error * (2.0 / len(returns))).unsqueeze(1)
-            self.head.weight.grad = d_out.t() @ inputs[-1]
-            self.head.bias.grad = d_out.sum(0)
+            _set_grad(self.head.weight, th.mm, d_out.t(), inputs[-1])
+            _set_grad(self.head.bias, th.sum, d_out, 0)
             d_in = d_out @ self.head.weight
             for k in range(len(self.hidden) - 1, -1, -1):
                 linear, act = self.hidden[k]
                 out = inputs[k + 1]
                 d_pre = d_in * (1.0 - out * out) if isinstance(act, nn.Tanh) else d_in * (out > 0)
-                linear.weight.grad = d_pre.t() @ inputs[k]
-                linear.bias.grad = d_pre.sum(0)
+                _set_grad(linear.weight, th.mm, d_pre.t(), inputs[k])
+                _set_grad(linear.bias, th.sum, d_pre, 0)
                 if k:
                     d_in = d_pre @ linear.weight
         return loss
+
+
+def _set_grad(param: th.Tensor, op: Any, *args: Any) -> None:
+    """``param.grad = op(*args)``, written into the existing ``.grad`` when there is one."""
+    if param.grad is None:
+        param.grad = op(*args)
+    else:
+        op(*args, out=param.grad)
+
+
+class _DirectFusedAdam:
+    """``optimizer.step()`` of a fused ``torch.optim.Adam`` for a fixed list of parameters whose
+    state exists and whose ``.grad`` tensors stay the same objects: the same two operations
+    ``torch.optim`` ends in (``torch._foreach_add_`` on the step counts, ``torch._fused_adam_``),
+    without its per-call dispatch (about a third of a critic step on CPU). The same update bit
+    for bit (tested). :meth:`of` returns ``None`` for anything else: another optimizer or torch
+    without the op, options other than plain Adam, parameters without state, step hooks."""
+
+    def __init__(self, optimizer: th.optim.Optimizer, params: list[th.Tensor]) -> None:
+        self.group = optimizer.param_groups[0]
+        self.params = params
+        self.grads: list[th.Tensor] = [p.grad for p in params if p.grad is not None]
+        state = optimizer.state
+        self.exp_avgs = [state[p]["exp_avg"] for p in params]
+        self.exp_avg_sqs = [state[p]["exp_avg_sq"] for p in params]
+        self.steps = [state[p]["step"] for p in params]
+
+    @classmethod
+    def of(cls, optimizer: th.optim.Optimizer, params: list[th.Tensor]) -> _DirectFusedAdam | None:
+        from torch.optim import optimizer as optim_module
+
+        if getattr(th, "_fused_adam_", None) is None or type(optimizer) is not th.optim.Adam:
+            return None
+        if len(optimizer.param_groups) != 1:
+            return None
+        group = optimizer.param_groups[0]
+        plain = (
+            group.get("fused")
+            and not group.get("amsgrad")
+            and not group.get("maximize")
+            and not group.get("capturable")
+            and not group.get("differentiable")
+            and not group.get("decoupled_weight_decay")
+            and group.get("weight_decay") == 0
+            and isinstance(group.get("lr"), float)
+        )
+        hooks = (
+            optimizer._optimizer_step_pre_hooks,
+            optimizer._optimizer_step_post_hooks,
+            optim_module._global_optimizer_pre_hooks,
+            optim_module._global_optimizer_post_hooks,
+        )
+        in_group = {id(p) for p in group["params"]}
+        ready = all(
+            id(p) in in_group and p.grad is not None and {"exp_avg", "exp_avg_sq", "step"} <= set(optimizer.state[p])
+            for p in params
+        )
+        if not plain or any(hooks) or not ready:
+            return None
+        return cls(optimizer, params)
+
+    def step(self) -> None:
+        group = self.group
+        beta1, beta2 = group["betas"]
+        th._foreach_add_(self.steps, 1)
+        th._fused_adam_(
+            self.params,
+            self.grads,
+            self.exp_avgs,
+            self.exp_avg_sqs,
+            [],
+            self.steps,
+            amsgrad=False,
+            lr=group["lr"],
+            beta1=beta1,
+            beta2=beta2,
+            weight_decay=0.0,
+            eps=group["eps"],
+            maximize=False,
+            grad_scale=None,
+            found_inf=None,
+        )
 
 
 _LOG_SQRT_2PI = math.log(math.sqrt(2 * math.pi))
