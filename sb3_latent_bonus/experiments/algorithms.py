@@ -1,6 +1,6 @@
 """The algorithms the experiments train: SB3's PPO and a faster TRPO, with a leaner MLP policy.
 
-:class:`FastTRPO` is sb3-contrib's ``TRPO`` with two changes to its policy step, found by
+:class:`FastTRPO` is sb3-contrib's ``TRPO`` with these changes to its update, found by
 profiling the ``paper`` preset on 2 cores (docs: "Experiments", *Throughput*):
 
 1. The Fisher-vector products of the conjugate gradient use every ``fisher_subsample``-th
