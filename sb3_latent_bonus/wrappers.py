@@ -260,7 +260,7 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
         )
         self.scoring = scoring
         self.deferred = False
-        self._rollout_obs: list[np.ndarray] = []
+        self._rollout_obs: list[Any] = []  # ObsBatch per step
 
     def reset(self) -> Any:
         self.episodes.reset_envs()
