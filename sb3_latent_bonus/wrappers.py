@@ -70,6 +70,15 @@ def _check_rewards(rewards: np.ndarray) -> None:
         )
 
 
+def _check_shape(batch: Any, declared: tuple[int, ...] | None, where: str) -> None:
+    got = None if batch is None else np.shape(batch)[1:]
+    if declared is not None and got != declared:
+        raise ValueError(
+            f"the envs returned observations{where} of shape {got}, but their observation_space "
+            f"declares {declared}; fix the env (the bonus reads observations of the declared shape)"
+        )
+
+
 def _build_model(
     encoder: EncoderSpec, beta: float | dict[str, Any] | BetaSchedule, bonus_model: BonusModel | None, **kwargs: Any
 ) -> BonusModel:
@@ -321,18 +330,11 @@ class VecLatentEntropyBonus(_BonusState, VecEnvWrapper):
     def _check_shapes(self, obs: Any) -> None:
         """Refuse observations whose shape is not the declared space's (every key of a Dict)."""
         space = self.observation_space
-        pairs = (
-            [(f"[{k!r}]", obs.get(k), sub.shape) for k, sub in space.spaces.items()]
-            if isinstance(space, gym.spaces.Dict) and isinstance(obs, dict)
-            else [("", obs, space.shape)]
-        )
-        for where, array, declared in pairs:
-            got = None if array is None else np.shape(array)[1:]
-            if declared is not None and got != declared:
-                raise ValueError(
-                    f"the envs returned observations{where} of shape {got}, but their observation_space "
-                    f"declares {declared}; fix the env (the bonus reads observations of the declared shape)"
-                )
+        if isinstance(space, gym.spaces.Dict) and isinstance(obs, dict):
+            for key, sub in space.spaces.items():
+                _check_shape(obs.get(key), sub.shape, f"[{key!r}]")
+        else:
+            _check_shape(obs, space.shape, "")
 
     @classmethod
     def load(cls, path: str | Path, venv: VecEnv, **kwargs: Any) -> VecLatentEntropyBonus:

@@ -71,22 +71,20 @@ def test_the_critic_takes_sb3_contribs_steps_bit_for_bit() -> None:
     assert values[0] == values[1]
 
 
-def _critic_after_updates(manual: bool, **policy_kwargs: object) -> tuple[dict[str, torch.Tensor], float]:
+def _small_trpo(steps: int = 512, **kwargs: object) -> FastTRPO:
+    """FastTRPO with 3 critic epochs of minibatches of 100, trained ``steps`` steps."""
     from stable_baselines3.common.logger import configure
 
     model = FastTRPO(
-        "MlpPolicy",
-        _venv(),
-        n_steps=64,
-        batch_size=100,
-        n_critic_updates=3,
-        seed=0,
-        device="cpu",
-        manual_critic_grad=manual,
-        policy_kwargs=policy_kwargs,
+        "MlpPolicy", _venv(), n_steps=64, batch_size=100, n_critic_updates=3, seed=0, device="cpu", **kwargs
     )
     model.set_logger(configure(None, []))
-    model.learn(512)
+    model.learn(steps)
+    return model
+
+
+def _critic_after_updates(manual: bool, **policy_kwargs: object) -> tuple[dict[str, torch.Tensor], float]:
+    model = _small_trpo(manual_critic_grad=manual, policy_kwargs=policy_kwargs)
     state = {k: v for k, v in model.policy.state_dict().items() if "value" in k}
     return state, model.logger.name_to_value["train/value_loss"]
 
@@ -182,18 +180,7 @@ def test_the_lean_policy_matches_mlp_policy_per_call_and_falls_back_elsewhere() 
 
 
 def _trpo_with_fused_adam(steps: int = 512) -> FastTRPO:
-    model = FastTRPO(
-        "MlpPolicy",
-        _venv(),
-        n_steps=64,
-        batch_size=100,
-        n_critic_updates=3,
-        seed=0,
-        device="cpu",
-        policy_kwargs={"optimizer_kwargs": {"fused": True}},
-    )
-    model.learn(steps)
-    return model
+    return _small_trpo(steps, policy_kwargs={"optimizer_kwargs": {"fused": True}})
 
 
 def test_the_direct_fused_adam_step_is_torch_optims_bit_for_bit(monkeypatch: pytest.MonkeyPatch) -> None:

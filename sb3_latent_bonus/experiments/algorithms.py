@@ -163,14 +163,25 @@ class FastTRPO(TRPO):
         )
 
 
+def _mlp_layers(net: nn.Module) -> list[tuple[nn.Linear, Any]] | None:
+    """``net`` (an ``nn.Sequential`` of Linear layers, each followed by Tanh or ReLU) as
+    ``(linear, activation function)`` pairs; ``None`` for any other network."""
+    if not isinstance(net, nn.Sequential) or len(net) % 2:
+        return None
+    layers = list(net)
+    pairs = list(zip(layers[::2], layers[1::2]))
+    functions = {nn.Tanh: th.tanh, nn.ReLU: th.relu}
+    if not all(type(lin) is nn.Linear and type(act) in functions for lin, act in pairs):
+        return None
+    return [(lin, functions[type(act)]) for lin, act in pairs]  # type: ignore[misc]
+
+
 class _MLPCritic:
     """The value function of an SB3 ``MlpPolicy`` as its layers, with the gradient of the
     mean squared error written out (forward and backward of Linear + Tanh/ReLU layers)."""
 
-    _ACTIVATIONS = (nn.Tanh, nn.ReLU)
-
-    def __init__(self, hidden: list[tuple[nn.Linear, nn.Module]], head: nn.Linear) -> None:
-        self.hidden = hidden
+    def __init__(self, hidden: list[tuple[nn.Linear, Any]], head: nn.Linear) -> None:
+        self.hidden = hidden  # (linear, th.tanh or th.relu), as _mlp_layers gives them
         self.head = head
 
     @classmethod
@@ -185,21 +196,15 @@ class _MLPCritic:
         if not (
             isinstance(getattr(policy, "observation_space", None), spaces.Box)
             and type(extractor) is FlattenExtractor
-            and isinstance(net, nn.Sequential)
+            and isinstance(net, nn.Module)
             and isinstance(head, nn.Linear)
             and head.out_features == 1
         ):
             return None
-        layers = list(net)
-        if len(layers) % 2:
+        hidden = _mlp_layers(net)
+        if hidden is None or any(lin.bias is None for lin in [*(lin for lin, _ in hidden), head]):
             return None
-        hidden = list(zip(layers[::2], layers[1::2]))
-        linears = [lin for lin, _ in hidden] + [head]
-        if not all(type(lin) is nn.Linear and type(act) in cls._ACTIVATIONS for lin, act in hidden) or any(
-            lin.bias is None for lin in linears
-        ):
-            return None
-        return cls(hidden, head)  # type: ignore[arg-type]
+        return cls(hidden, head)
 
     @property
     def parameters(self) -> list[th.Tensor]:
@@ -220,7 +225,7 @@ class _MLPCritic:
             inputs = [obs.flatten(1).float()]
             for linear, act in self.hidden:
                 pre = th.addmm(linear.bias, inputs[-1], linear.weight.t())
-                inputs.append(th.tanh(pre) if isinstance(act, nn.Tanh) else th.relu(pre))
+                inputs.append(act(pre))
             values = th.addmm(self.head.bias, inputs[-1], self.head.weight.t()).squeeze(1)
             error = values - returns
             loss = error.square().mean()
@@ -231,7 +236,7 @@ class _MLPCritic:
             for k in range(len(self.hidden) - 1, -1, -1):
                 linear, act = self.hidden[k]
                 out = inputs[k + 1]
-                d_pre = d_in * (1.0 - out * out) if isinstance(act, nn.Tanh) else d_in * (out > 0)
+                d_pre = d_in * (1.0 - out * out) if act is th.tanh else d_in * (out > 0)
                 _set_grad(linear.weight, th.mm, d_pre.t(), inputs[k])
                 _set_grad(linear.bias, th.sum, d_pre, 0)
                 if k:
@@ -322,19 +327,6 @@ class _DirectFusedAdam:
 
 
 _LOG_SQRT_2PI = math.log(math.sqrt(2 * math.pi))
-
-
-def _mlp_layers(net: nn.Module) -> list[tuple[nn.Linear, Any]] | None:
-    """``net`` (an ``nn.Sequential`` of Linear layers, each followed by Tanh or ReLU) as
-    ``(linear, activation function)`` pairs; ``None`` for any other network."""
-    if not isinstance(net, nn.Sequential) or len(net) % 2:
-        return None
-    layers = list(net)
-    pairs = list(zip(layers[::2], layers[1::2]))
-    functions = {nn.Tanh: th.tanh, nn.ReLU: th.relu}
-    if not all(type(lin) is nn.Linear and type(act) in functions for lin, act in pairs):
-        return None
-    return [(lin, functions[type(act)]) for lin, act in pairs]  # type: ignore[misc]
 
 
 class LeanMlpPolicy(ActorCriticPolicy):
