@@ -3,7 +3,7 @@ presets had before version 0.2 and one of the opt-in faster settings
 (:data:`~sb3_latent_bonus.experiments.run.FAST_SETTINGS`), for TRPO and for PPO, with the latent
 bonus on.
 
-    python benchmarks/train_speed.py [--steps 163840] [--rounds 2] [--encoder runs/encoder.pt]
+    python benchmarks/train_speed.py [--steps 163840] [--rounds 2] [--encoder runs/encoder.pt] [--algos trpo ppo]
 
 All settings run the same code (``run_one``) on the same validation task and seed, interleaved
 ``--rounds`` times in this one process; the figure is env steps per second (a run's own timer,
@@ -24,12 +24,13 @@ from dataclasses import replace
 from pathlib import Path
 
 from sb3_contrib import TRPO
+from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 from torch.distributions import Distribution
 
 from sb3_latent_bonus.envs.tasks import validation_tasks
 from sb3_latent_bonus.experiments import algorithms
-from sb3_latent_bonus.experiments.algorithms import FastTRPO, LeanMlpPolicy
+from sb3_latent_bonus.experiments.algorithms import FastPPO, FastTRPO, LeanMlpPolicy
 from sb3_latent_bonus.experiments.benchmark import PRESETS
 from sb3_latent_bonus.experiments.run import FAST_SETTINGS, RunSpec, run_one
 
@@ -83,19 +84,21 @@ def fast_spec(algo: str, steps: int, encoder: str) -> RunSpec:
 @contextlib.contextmanager
 def code_before() -> Iterator[None]:
     """Run the code of before 0.2: FastTRPO with sb3-contrib's own actor-gradient code and critic
-    loop (with ``fisher_subsample=1`` the whole update is then sb3-contrib's), SB3's
-    ``MlpPolicy`` (``ActorCriticPolicy``; ``run_one`` uses ``LeanMlpPolicy`` since 0.4), and
-    ``torch.distributions`` validating its arguments (``run_one`` turns that off since 0.4)."""
-    saved = FastTRPO._compute_actor_grad, FastTRPO.train, Distribution.set_default_validate_args
+    loop (with ``fisher_subsample=1`` the whole update is then sb3-contrib's), FastPPO with SB3's
+    ``PPO.train``, SB3's ``MlpPolicy`` (``ActorCriticPolicy``; ``run_one`` uses
+    ``LeanMlpPolicy`` since 0.4), and ``torch.distributions`` validating its arguments
+    (``run_one`` turns that off since 0.4)."""
+    saved = FastTRPO._compute_actor_grad, FastTRPO.train, FastPPO.train, Distribution.set_default_validate_args
     FastTRPO._compute_actor_grad = TRPO._compute_actor_grad  # type: ignore[method-assign]
     FastTRPO.train = TRPO.train  # type: ignore[method-assign]
-    Distribution.set_default_validate_args = staticmethod(lambda value: saved[2](True))  # type: ignore[method-assign]
+    FastPPO.train = PPO.train  # type: ignore[method-assign]
+    Distribution.set_default_validate_args = staticmethod(lambda value: saved[3](True))  # type: ignore[method-assign]
     algorithms.LeanMlpPolicy = ActorCriticPolicy  # type: ignore[misc]  # what run_one imports
     try:
         yield
     finally:
-        FastTRPO._compute_actor_grad, FastTRPO.train = saved[0], saved[1]  # type: ignore[method-assign]
-        Distribution.set_default_validate_args = staticmethod(saved[2])  # type: ignore[method-assign]
+        FastTRPO._compute_actor_grad, FastTRPO.train, FastPPO.train = saved[:3]  # type: ignore[method-assign]
+        Distribution.set_default_validate_args = staticmethod(saved[3])  # type: ignore[method-assign]
         algorithms.LeanMlpPolicy = LeanMlpPolicy  # type: ignore[misc]
 
 
@@ -112,11 +115,12 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=2, help="interleaved repeats (default: 2)")
     parser.add_argument("--encoder", default=str(DEFAULT_ENCODER), help="encoder file for the latent bonus")
     parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    parser.add_argument("--algos", nargs="+", choices=("trpo", "ppo"), default=["trpo", "ppo"], help="(default: both)")
     args = parser.parse_args()
     out: dict[str, dict[str, float]] = {}
-    for algo in ("trpo", "ppo"):  # warm-up: the first optimizer of a process imports torch._dynamo (about 1.4 s)
+    for algo in args.algos:  # warm-up: the first optimizer of a process imports torch._dynamo (about 1.4 s)
         steps_per_second(replace(preset_spec(algo, 2048, args.encoder), n_envs=8, n_steps=256))
-    for algo in ("trpo", "ppo"):
+    for algo in args.algos:
         specs = {
             "before": before_spec(algo, args.steps, args.encoder),
             "preset": preset_spec(algo, args.steps, args.encoder),

@@ -227,3 +227,183 @@ def test_the_direct_adam_step_is_only_taken_for_plain_fused_adam() -> None:
     plain_critic = _MLPCritic.of(plain.policy)
     assert plain_critic is not None
     assert _DirectFusedAdam.of(plain.policy.optimizer, plain_critic.parameters) is None
+
+
+def _ppo(cls: type, steps: int = 512, policy: object = None, **kwargs: object) -> object:
+    """A small PPO (4 envs x 64 steps, 3 epochs of minibatches of 100) trained ``steps`` steps."""
+    from stable_baselines3.common.logger import configure
+
+    from sb3_latent_bonus.experiments.algorithms import LeanMlpPolicy
+
+    model = cls(
+        policy or LeanMlpPolicy, _venv(), n_steps=64, batch_size=100, n_epochs=3, seed=0, device="cpu", **kwargs
+    )
+    model.set_logger(configure(None, []))
+    model.learn(steps)
+    return model
+
+
+PPO_CASES = [
+    {},
+    {"ent_coef": 0.01, "clip_range_vf": 0.1, "vf_coef": 0.7},
+    {"target_kl": 1e-5},  # stops early in the first epoch
+    {"normalize_advantage": False, "max_grad_norm": 0.05, "policy_kwargs": {"activation_fn": torch.nn.ReLU}},
+    {"policy_kwargs": {"optimizer_kwargs": {"fused": True}}},
+]
+
+
+@pytest.mark.parametrize("kwargs", PPO_CASES)
+def test_fast_ppo_without_the_hand_gradient_is_sb3s_ppo_bit_for_bit(kwargs: dict[str, object]) -> None:
+    from stable_baselines3 import PPO
+
+    from sb3_latent_bonus.experiments.algorithms import FastPPO
+
+    theirs = _ppo(PPO, **kwargs)
+    ours = _ppo(FastPPO, manual_grad=False, **kwargs)
+    for (name, a), b in zip(ours.policy.state_dict().items(), theirs.policy.state_dict().values()):  # type: ignore[attr-defined]
+        assert torch.equal(a, b), name
+    assert ours.logger.name_to_value == theirs.logger.name_to_value  # type: ignore[attr-defined]
+    if "target_kl" in kwargs:
+        assert theirs._n_updates == 2  # type: ignore[attr-defined]  # one epoch per update: it did stop early
+
+
+@pytest.mark.parametrize("kwargs", PPO_CASES)
+def test_fast_ppos_hand_gradient_takes_autograds_steps(kwargs: dict[str, object]) -> None:
+    from stable_baselines3 import PPO
+
+    from sb3_latent_bonus.experiments.algorithms import FastPPO
+
+    theirs = _ppo(PPO, **kwargs)
+    ours = _ppo(FastPPO, **kwargs)
+    for (name, a), b in zip(ours.policy.state_dict().items(), theirs.policy.state_dict().values()):  # type: ignore[attr-defined]
+        torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-5, msg=name)
+    for key, value in theirs.logger.name_to_value.items():  # type: ignore[attr-defined]
+        assert ours.logger.name_to_value[key] == pytest.approx(value, rel=1e-3, abs=1e-6), key  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize("activation", [torch.nn.Tanh, torch.nn.ReLU])
+@pytest.mark.parametrize("clip_range_vf", [None, 0.05])
+def test_the_hand_written_ppo_gradient_is_autograds_on_one_minibatch(activation: type, clip_range_vf: object) -> None:
+    """Ratios inside and outside the clip range (both signs of advantage), a clipped value
+    difference, an entropy bonus: every parameter's gradient equals autograd's to rounding."""
+    import torch.nn.functional as F
+
+    from sb3_latent_bonus.experiments.algorithms import (
+        FastPPO,
+        LeanMlpPolicy,
+        _clipped_surrogate_grad,
+        _GaussianMLPGrad,
+    )
+
+    model = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, device="cpu", policy_kwargs={"activation_fn": activation})
+    policy = model.policy
+    torch.manual_seed(3)
+    obs, actions = torch.randn(41, 18), torch.randn(41, 2)
+    advantages, returns, old_values = torch.randn(41), torch.randn(41), torch.randn(41)
+    with torch.no_grad():
+        _, log_prob, _ = policy.evaluate_actions(obs, actions)
+    old_log_prob = log_prob + 0.4 * torch.randn(41)  # many ratios outside [0.8, 1.2]
+    ent_coef, vf_coef, low, high = 0.03, 0.5, 0.8, 1.2
+
+    def loss_terms(values: torch.Tensor, log_prob: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        ratio = torch.exp(log_prob - old_log_prob)
+        loss_1, loss_2 = advantages * ratio, advantages * torch.clamp(ratio, low, high)
+        pred = values if clip_range_vf is None else old_values + torch.clamp(values - old_values, -0.05, 0.05)
+        return ratio, loss_1, loss_2, pred
+
+    values, log_prob, entropy = policy.evaluate_actions(obs, actions)
+    ratio, loss_1, loss_2, pred = loss_terms(values.flatten(), log_prob)
+    assert ((ratio < low) | (ratio > high)).any() and ((ratio > low) & (ratio < high)).any()
+    loss = -torch.min(loss_1, loss_2).mean() - ent_coef * entropy.mean() + vf_coef * F.mse_loss(returns, pred)
+    policy.zero_grad()
+    loss.backward()
+    expected = {name: p.grad.clone() for name, p in policy.named_parameters()}  # type: ignore[union-attr]
+
+    grad = _GaussianMLPGrad.of(policy)
+    assert grad is not None
+    grad.allocate_grads()
+    with torch.no_grad():
+        values, log_prob, entropy, cache = grad.evaluate(obs, actions)
+        ratio, loss_1, loss_2, pred = loss_terms(values.flatten(), log_prob)
+        g_values = vf_coef * 2.0 / 41 * (pred - returns)
+        if clip_range_vf is not None:
+            diff = values.flatten() - old_values
+            g_values = g_values * ((diff >= -0.05) & (diff <= 0.05))
+        g_log_prob = _clipped_surrogate_grad(loss_1, loss_2, ratio, advantages, low, high)
+        grad.set_grad(cache, g_log_prob, g_values, -ent_coef)
+    for name, p in policy.named_parameters():
+        torch.testing.assert_close(p.grad, expected[name], rtol=1e-5, atol=1e-6, msg=name)
+
+
+def test_the_lean_evaluation_is_evaluate_actions_bit_for_bit() -> None:
+    from sb3_latent_bonus.experiments.algorithms import FastPPO, LeanMlpPolicy, _GaussianMLPGrad
+
+    policy = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, device="cpu").policy
+    grad = _GaussianMLPGrad.of(policy)
+    assert grad is not None
+    obs, actions = torch.randn(9, 18), torch.randn(9, 2)
+    with torch.no_grad():
+        ours = grad.evaluate(obs, actions)[:3]
+        theirs = policy.evaluate_actions(obs, actions)
+    for a, b in zip(ours, theirs):
+        assert torch.equal(a, b)  # type: ignore[arg-type]
+
+
+def test_fast_ppo_falls_back_to_autograd_for_other_policies() -> None:
+    from stable_baselines3 import PPO
+
+    from sb3_latent_bonus.experiments.algorithms import FastPPO, LeanMlpPolicy, _GaussianMLPGrad
+
+    assert _GaussianMLPGrad.of(FastPPO("MlpPolicy", _venv(), n_steps=64, device="cpu").policy) is None
+    gsde = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, device="cpu", use_sde=True)
+    assert _GaussianMLPGrad.of(gsde.policy) is None
+    # a discrete action space: autograd, SB3's steps bit for bit
+    from stable_baselines3.common.env_util import make_vec_env
+
+    def cartpole(cls: type, **kwargs: object) -> dict[str, torch.Tensor]:
+        model = cls(
+            "MlpPolicy",
+            make_vec_env("CartPole-v1", n_envs=2, seed=0),
+            n_steps=64,
+            batch_size=64,
+            n_epochs=2,
+            seed=0,
+            device="cpu",
+            **kwargs,
+        )
+        model.learn(256)
+        return model.policy.state_dict()
+
+    theirs, ours = cartpole(PPO), cartpole(FastPPO)
+    for name, value in theirs.items():
+        assert torch.equal(ours[name], value), name
+
+
+def test_the_direct_clip_and_adam_steps_are_torchs_bit_for_bit(monkeypatch: pytest.MonkeyPatch) -> None:
+    from sb3_latent_bonus.experiments import algorithms
+
+    fused = {"policy_kwargs": {"optimizer_kwargs": {"fused": True}}}
+    direct = _ppo(algorithms.FastPPO, **fused)
+    monkeypatch.setattr(algorithms._DirectFusedAdam, "of", classmethod(lambda cls, *a: None))
+    monkeypatch.setattr(algorithms, "_clip_grad_norm", torch.nn.utils.clip_grad_norm_)
+    through_torch = _ppo(algorithms.FastPPO, **fused)
+    for (name, a), b in zip(direct.policy.state_dict().items(), through_torch.policy.state_dict().values()):  # type: ignore[attr-defined]
+        assert torch.equal(a, b), name
+
+
+@pytest.mark.parametrize("max_norm", [1e-3, 1e3])
+def test_the_direct_gradient_clip_is_torchs_bit_for_bit(max_norm: float) -> None:
+    from sb3_latent_bonus.experiments.algorithms import _clip_grad_norm
+
+    torch.manual_seed(0)
+    params = [torch.nn.Parameter(torch.randn(5, 3)) for _ in range(3)]
+    copies = [torch.nn.Parameter(p.detach().clone()) for p in params]
+    for p, c in zip(params, copies):
+        p.grad = torch.randn_like(p)
+        c.grad = p.grad.clone()
+    before = params[0].grad.clone()  # type: ignore[union-attr]
+    _clip_grad_norm(params, max_norm)
+    torch.nn.utils.clip_grad_norm_(copies, max_norm)
+    for p, c in zip(params, copies):
+        assert torch.equal(p.grad, c.grad)  # type: ignore[arg-type]
+    assert torch.equal(params[0].grad, before) == (max_norm > 1)  # type: ignore[arg-type]  # clipped only when small

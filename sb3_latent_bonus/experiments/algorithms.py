@@ -1,4 +1,4 @@
-"""The algorithms the experiments train: SB3's PPO and a faster TRPO, with a leaner MLP policy.
+"""The algorithms the experiments train: a faster TRPO and a faster PPO, with a leaner MLP policy.
 
 :class:`FastTRPO` is sb3-contrib's ``TRPO`` with these changes to its update, found by
 profiling the ``paper`` preset on 2 cores (docs: "Experiments", *Throughput*):
@@ -29,6 +29,13 @@ profiling the ``paper`` preset on 2 cores (docs: "Experiments", *Throughput*):
 draws, without building ``nn.Module`` calls and ``torch.distributions`` objects for each call:
 a run with it takes SB3's steps bit for bit (tested), at less Python overhead per rollout step.
 Every run of the experiments (PPO and TRPO) uses it.
+
+:class:`FastPPO` is SB3's ``PPO`` whose update does the same for PPO's loss (since 0.4; a
+profile of a ``paper-ppo`` run put half of it in ``train()``, a third of that in autograd's
+backward pass): minibatches indexed from the flattened rollout, the gradient of the whole loss
+written out by hand for :class:`LeanMlpPolicy` (autograd's to float rounding, tested), the
+gradient clip and the fused Adam step called directly (bit for bit, tested). With
+``manual_grad=False`` its update is SB3's bit for bit.
 """
 
 from __future__ import annotations
@@ -36,13 +43,16 @@ from __future__ import annotations
 import copy
 import math
 import warnings
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import torch as th
 from sb3_contrib import TRPO
+from stable_baselines3 import PPO
 from stable_baselines3.common.distributions import DiagGaussianDistribution, kl_divergence
 from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.utils import explained_variance
 from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 from torch.nn import functional as F
@@ -222,26 +232,42 @@ class _MLPCritic:
         ``mse(returns, V(obs))`` (in place where :meth:`allocate_grads` gave it one); returns
         that loss."""
         with th.no_grad():
-            inputs = [obs.flatten(1).float()]
-            for linear, act in self.hidden:
-                pre = th.addmm(linear.bias, inputs[-1], linear.weight.t())
-                inputs.append(act(pre))
-            values = th.addmm(self.head.bias, inputs[-1], self.head.weight.t()).squeeze(1)
+            inputs, out = _mlp_forward(self.hidden, self.head, obs.flatten(1).float())
+            values = out.squeeze(1)
             error = values - returns
             loss = error.square().mean()
-            d_out = (error * (2.0 / len(returns))).unsqueeze(1)
-            _set_grad(self.head.weight, th.mm, d_out.t(), inputs[-1])
-            _set_grad(self.head.bias, th.sum, d_out, 0)
-            d_in = d_out @ self.head.weight
-            for k in range(len(self.hidden) - 1, -1, -1):
-                linear, act = self.hidden[k]
-                out = inputs[k + 1]
-                d_pre = d_in * (1.0 - out * out) if act is th.tanh else d_in * (out > 0)
-                _set_grad(linear.weight, th.mm, d_pre.t(), inputs[k])
-                _set_grad(linear.bias, th.sum, d_pre, 0)
-                if k:
-                    d_in = d_pre @ linear.weight
+            _mlp_backward(self.hidden, self.head, inputs, (error * (2.0 / len(returns))).unsqueeze(1))
         return loss
+
+
+def _mlp_forward(
+    hidden: list[tuple[nn.Linear, Any]], head: nn.Linear, x: th.Tensor
+) -> tuple[list[th.Tensor], th.Tensor]:
+    """The input of every layer (``x``, then each hidden layer's output) and the head's output
+    of an MLP given as :func:`_mlp_layers` pairs and a Linear head; the same operations as the
+    modules' calls (``F.linear`` of a 2-D input with a bias is this ``addmm``)."""
+    inputs = [x]
+    for linear, act in hidden:
+        inputs.append(act(th.addmm(linear.bias, inputs[-1], linear.weight.t())))
+    return inputs, th.addmm(head.bias, inputs[-1], head.weight.t())
+
+
+def _mlp_backward(
+    hidden: list[tuple[nn.Linear, Any]], head: nn.Linear, inputs: list[th.Tensor], d_out: th.Tensor
+) -> None:
+    """Set the ``.grad`` of the MLP's parameters (see :func:`_mlp_forward`) for the gradient
+    ``d_out`` of the head's output: the backward pass of Linear + Tanh/ReLU layers."""
+    _set_grad(head.weight, th.mm, d_out.t(), inputs[-1])
+    _set_grad(head.bias, th.sum, d_out, 0)
+    d_in = d_out @ head.weight
+    for k in range(len(hidden) - 1, -1, -1):
+        linear, act = hidden[k]
+        out = inputs[k + 1]
+        d_pre = d_in * (1.0 - out * out) if act is th.tanh else d_in * (out > 0)
+        _set_grad(linear.weight, th.mm, d_pre.t(), inputs[k])
+        _set_grad(linear.bias, th.sum, d_pre, 0)
+        if k:
+            d_in = d_pre @ linear.weight
 
 
 def _set_grad(param: th.Tensor, op: Any, *args: Any) -> None:
@@ -260,9 +286,9 @@ class _DirectFusedAdam:
     for bit (tested). :meth:`of` returns ``None`` for anything else: another optimizer or torch
     without the op, options other than plain Adam, parameters without state, step hooks."""
 
-    def __init__(self, optimizer: th.optim.Optimizer, params: list[th.Tensor]) -> None:
+    def __init__(self, optimizer: th.optim.Optimizer, params: Sequence[th.Tensor]) -> None:
         self.group = optimizer.param_groups[0]
-        self.params = params
+        self.params = list(params)
         self.grads: list[th.Tensor] = [p.grad for p in params if p.grad is not None]
         state = optimizer.state
         self.exp_avgs = [state[p]["exp_avg"] for p in params]
@@ -270,7 +296,7 @@ class _DirectFusedAdam:
         self.steps = [state[p]["step"] for p in params]
 
     @classmethod
-    def of(cls, optimizer: th.optim.Optimizer, params: list[th.Tensor]) -> _DirectFusedAdam | None:
+    def of(cls, optimizer: th.optim.Optimizer, params: Sequence[th.Tensor]) -> _DirectFusedAdam | None:
         from torch.optim import optimizer as optim_module
 
         if getattr(th, "_fused_adam_", None) is None or type(optimizer) is not th.optim.Adam:
@@ -396,3 +422,253 @@ class LeanMlpPolicy(ActorCriticPolicy):
         values = F.linear(latent_vf, value_net.weight, value_net.bias)
         entropy = (0.5 + 0.5 * math.log(2 * math.pi) + th.log(std)).sum(dim=1)
         return values, log_prob, entropy
+
+
+class FastPPO(PPO):
+    """SB3's ``PPO`` with a leaner update (module docs): the same epochs, minibatches, losses,
+    logs and early stop, with
+
+    1. the minibatches indexed from the flattened rollout directly, with the permutation
+       ``RolloutBuffer.get`` draws (one ``np.random.permutation`` per epoch);
+    2. for :class:`LeanMlpPolicy`'s lean path (``manual_grad=True``, the default), the
+       gradient of PPO's loss written out by hand (the clipped surrogate, the Gaussian
+       log-likelihood, the entropy and the value loss, back through both MLPs) instead of
+       autograd building a graph per minibatch: autograd's gradient to float rounding
+       (tested);
+    3. the gradient clipping and, with a plain fused Adam (the presets'), the optimizer step
+       as the operations ``clip_grad_norm_`` and ``optimizer.step()`` run, without their
+       per-call dispatch (bit for bit, tested).
+
+    With ``manual_grad=False`` the update is SB3's bit for bit (tested). Dict observations,
+    gSDE and policies other than :class:`LeanMlpPolicy`'s lean path take autograd; Dict
+    observations take SB3's own ``train``.
+
+    :param manual_grad: write the gradient by hand where the policy allows it.
+    :param kwargs: every other argument of ``stable_baselines3.PPO``.
+    """
+
+    def __init__(self, policy: Any, env: VecEnv | str, manual_grad: bool = True, **kwargs: Any) -> None:
+        self.manual_grad = bool(manual_grad)
+        super().__init__(policy, env, **kwargs)
+
+    def train(self) -> None:
+        """One PPO update over the current rollout (SB3's ``PPO.train``, leaner)."""
+        from gymnasium import spaces
+
+        buffer = self.rollout_buffer
+        if isinstance(buffer.observations, dict):
+            super().train()
+            return
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        clip_range = float(self.clip_range(self._current_progress_remaining))  # type: ignore[operator]
+        clip_range_vf = None
+        if self.clip_range_vf is not None:
+            clip_range_vf = float(self.clip_range_vf(self._current_progress_remaining))  # type: ignore[operator]
+        grad = _GaussianMLPGrad.of(self.policy) if self.manual_grad else None
+        params = list(self.policy.parameters())
+        if grad is not None:
+            grad.allocate_grads()
+        if not buffer.generator_ready:  # as RolloutBuffer.get: flatten once
+            for name in ("observations", "actions", "values", "log_probs", "advantages", "returns"):
+                buffer.__dict__[name] = buffer.swap_and_flatten(buffer.__dict__[name])
+            buffer.generator_ready = True
+        n = buffer.buffer_size * buffer.n_envs
+        batch_size = n if self.batch_size is None else self.batch_size
+        to_torch = buffer.to_torch
+        all_obs = to_torch(buffer.observations)
+        all_actions = to_torch(buffer.actions.astype(np.float32, copy=False))
+        all_old_values = to_torch(buffer.values.flatten())
+        all_old_log_prob = to_torch(buffer.log_probs.flatten())
+        all_advantages = to_torch(buffer.advantages.flatten())
+        all_returns = to_torch(buffer.returns.flatten())
+        discrete = isinstance(self.action_space, spaces.Discrete)
+        optimizer = self.policy.optimizer
+        direct: _DirectFusedAdam | None = None
+
+        entropy_losses: list[th.Tensor] = []
+        pg_losses: list[th.Tensor] = []
+        value_losses: list[th.Tensor] = []
+        clip_fractions: list[th.Tensor] = []
+        approx_kl_divs: list[np.ndarray] = []
+        loss = th.zeros(())
+        continue_training = True
+        for epoch in range(self.n_epochs):
+            approx_kl_divs = []
+            indices = th.as_tensor(np.random.permutation(n))  # noqa: NPY002  (RolloutBuffer.get's generator)
+            for start in range(0, n, batch_size):
+                batch = indices[start : start + batch_size]
+                actions = all_actions[batch]
+                if discrete:
+                    actions = actions.long().flatten()
+                old_log_prob, returns = all_old_log_prob[batch], all_returns[batch]
+                cache = None
+                entropy_or_none: th.Tensor | None
+                if grad is not None:
+                    with th.no_grad():
+                        values, log_prob, entropy_or_none, cache = grad.evaluate(all_obs[batch], actions)
+                else:
+                    values, log_prob, entropy_or_none = self.policy.evaluate_actions(all_obs[batch], actions)
+                values = values.flatten()
+                advantages = all_advantages[batch]
+                if self.normalize_advantage and len(advantages) > 1:
+                    advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+                with th.set_grad_enabled(grad is None):
+                    ratio = th.exp(log_prob - old_log_prob)
+                    policy_loss_1 = advantages * ratio
+                    policy_loss_2 = advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
+                    policy_loss = -th.min(policy_loss_1, policy_loss_2).mean()
+                    pg_losses.append(policy_loss.detach())
+                    clip_fractions.append(th.mean((th.abs(ratio.detach() - 1) > clip_range).float()))
+                    if clip_range_vf is None:
+                        values_pred = values
+                    else:
+                        old_values = all_old_values[batch]
+                        values_pred = old_values + th.clamp(values - old_values, -clip_range_vf, clip_range_vf)
+                    value_loss = F.mse_loss(returns, values_pred)
+                    value_losses.append(value_loss.detach())
+                    entropy_loss = -th.mean(-log_prob) if entropy_or_none is None else -th.mean(entropy_or_none)
+                    entropy_losses.append(entropy_loss.detach())
+                    loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
+                with th.no_grad():
+                    log_ratio = log_prob - old_log_prob
+                    approx_kl_div = th.mean((th.exp(log_ratio) - 1) - log_ratio).cpu().numpy()
+                    approx_kl_divs.append(approx_kl_div)
+                if self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl:
+                    continue_training = False
+                    if self.verbose >= 1:
+                        print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl_div:.2f}")
+                    break
+                if grad is not None and cache is not None:
+                    with th.no_grad():
+                        g_values = self.vf_coef * 2.0 / len(returns) * (values_pred - returns)
+                        if clip_range_vf is not None:  # clamp passes the gradient on its closed interval
+                            diff = values - all_old_values[batch]
+                            g_values = g_values * ((diff >= -clip_range_vf) & (diff <= clip_range_vf))
+                        g_log_prob = _clipped_surrogate_grad(
+                            policy_loss_1, policy_loss_2, ratio, advantages, 1 - clip_range, 1 + clip_range
+                        )
+                        grad.set_grad(cache, g_log_prob, g_values, -float(self.ent_coef))
+                else:
+                    optimizer.zero_grad()
+                    loss.backward()
+                _clip_grad_norm(params, self.max_grad_norm)
+                if direct is not None:
+                    direct.step()
+                else:
+                    optimizer.step()
+                    if grad is not None:  # the gradients stay the same tensors: later steps may go direct
+                        direct = _DirectFusedAdam.of(optimizer, params)
+            self._n_updates += 1
+            if not continue_training:
+                break
+
+        explained_var = explained_variance(buffer.values.flatten(), buffer.returns.flatten())
+        self.logger.record("train/entropy_loss", np.mean(_floats(entropy_losses)))
+        self.logger.record("train/policy_gradient_loss", np.mean(_floats(pg_losses)))
+        self.logger.record("train/value_loss", np.mean(_floats(value_losses)))
+        self.logger.record("train/approx_kl", np.mean(approx_kl_divs))
+        self.logger.record("train/clip_fraction", np.mean(_floats(clip_fractions)))
+        self.logger.record("train/loss", loss.item())
+        self.logger.record("train/explained_variance", explained_var)
+        if hasattr(self.policy, "log_std"):
+            self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/clip_range", clip_range)
+        if clip_range_vf is not None:
+            self.logger.record("train/clip_range_vf", clip_range_vf)
+
+
+def _floats(values: list[th.Tensor]) -> list[float]:
+    """The scalars' ``.item()`` values, read in one go."""
+    return th.stack(values).tolist() if values else []
+
+
+def _clipped_surrogate_grad(
+    loss_1: th.Tensor, loss_2: th.Tensor, ratio: th.Tensor, advantages: th.Tensor, low: float, high: float
+) -> th.Tensor:
+    """The gradient of ``-min(loss_1, loss_2).mean()`` (PPO's clipped surrogate, ``loss_1 =
+    A * ratio``, ``loss_2 = A * clamp(ratio, low, high)``) with respect to the log-probabilities,
+    as autograd takes it: ``torch.min`` splits a tie evenly, ``clamp`` passes the gradient on
+    its closed interval."""
+    tie = loss_1 == loss_2
+    w_1 = th.where(tie, 0.5, (loss_1 < loss_2).to(ratio.dtype))
+    w_2 = th.where(tie, 0.5, (loss_2 < loss_1).to(ratio.dtype)) * ((ratio >= low) & (ratio <= high))
+    return (w_1 + w_2) * advantages * ratio * (-1.0 / len(ratio))
+
+
+def _clip_grad_norm(params: list[nn.Parameter], max_norm: float) -> None:
+    """``torch.nn.utils.clip_grad_norm_(params, max_norm)`` for CPU float tensors: the same
+    operations (a foreach norm per gradient, the norm of those, a foreach scale), without its
+    grouping by device and dtype per call; other gradients take torch's own."""
+    grads = [p.grad for p in params if p.grad is not None]
+    if not grads:
+        return
+    if any(g.device.type != "cpu" or g.dtype != grads[0].dtype or g.is_sparse for g in grads):
+        th.nn.utils.clip_grad_norm_(params, max_norm)
+        return
+    with th.no_grad():
+        total_norm = th.linalg.vector_norm(th.stack(th._foreach_norm(grads, 2.0)), 2.0)
+        clip_coef = float(max_norm) / (total_norm + 1e-6)
+        th._foreach_mul_(grads, th.clamp(clip_coef, max=1.0))
+
+
+class _GaussianMLPGrad:
+    """:class:`LeanMlpPolicy`'s ``evaluate_actions`` with the layers' outputs kept, and the
+    gradient of a loss in its log-probabilities, values and ``log_std`` written back through
+    the Gaussian head and both MLPs into every parameter's ``.grad``."""
+
+    def __init__(self, policy: LeanMlpPolicy) -> None:
+        assert policy._lean_layers is not None
+        self.pi, self.vf = policy._lean_layers
+        self.action_net, self.value_net = policy._lean_heads
+        self.log_std: nn.Parameter = policy.log_std
+        self.parameters = list(policy.parameters())
+
+    @classmethod
+    def of(cls, policy: nn.Module) -> _GaussianMLPGrad | None:
+        """For a :class:`LeanMlpPolicy` on its lean path whose parameters are the two MLPs, the
+        two heads and ``log_std``, with biases everywhere; ``None`` otherwise."""
+        if not isinstance(policy, LeanMlpPolicy) or policy._lean_layers is None:
+            return None
+        pi, vf = policy._lean_layers
+        linears = [*(lin for lin, _ in pi), *(lin for lin, _ in vf), *policy._lean_heads]
+        log_std = getattr(policy, "log_std", None)
+        if not isinstance(log_std, nn.Parameter) or log_std.dim() != 1 or any(lin.bias is None for lin in linears):
+            return None
+        ours = {id(log_std), *(id(p) for lin in linears for p in (lin.weight, lin.bias))}
+        if ours != {id(p) for p in policy.parameters()}:
+            return None
+        return cls(policy)
+
+    def allocate_grads(self) -> None:
+        """Give every parameter a ``.grad`` tensor that :meth:`set_grad` fills in place."""
+        for param in self.parameters:
+            if param.grad is None:
+                param.grad = th.zeros_like(param)
+
+    def evaluate(
+        self, obs: th.Tensor, actions: th.Tensor
+    ) -> tuple[th.Tensor, th.Tensor, th.Tensor, tuple[th.Tensor, ...]]:
+        """``(values, log_prob, entropy)`` as ``evaluate_actions`` gives them (bit for bit), and
+        what :meth:`set_grad` needs. Call it under ``torch.no_grad()``."""
+        features = obs.float().flatten(1)
+        pi_inputs, mean = _mlp_forward(self.pi, self.action_net, features)
+        vf_inputs, values = _mlp_forward(self.vf, self.value_net, features)
+        std = th.ones_like(mean) * self.log_std.exp()
+        log_prob = (-((actions - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI).sum(dim=1)
+        entropy = (0.5 + 0.5 * math.log(2 * math.pi) + th.log(std)).sum(dim=1)
+        return values, log_prob, entropy, (pi_inputs, vf_inputs, actions, mean, std)  # type: ignore[return-value]
+
+    def set_grad(self, cache: tuple[Any, ...], g_log_prob: th.Tensor, g_values: th.Tensor, g_entropy: float) -> None:
+        """Set every parameter's ``.grad`` for a loss whose gradient is ``g_log_prob`` in the
+        log-probabilities, ``g_values`` in the values (both per sample) and ``g_entropy`` in the
+        minibatch's mean entropy."""
+        pi_inputs, vf_inputs, actions, mean, std = cache
+        z = (actions - mean) / std
+        g = g_log_prob.unsqueeze(1)
+        _mlp_backward(self.pi, self.action_net, pi_inputs, g * z / std)
+        _set_grad(self.log_std, th.sum, g * (z * z - 1.0), 0)
+        if self.log_std.grad is not None:
+            self.log_std.grad.add_(g_entropy)
+        _mlp_backward(self.vf, self.value_net, vf_inputs, g_values.unsqueeze(1))

@@ -113,10 +113,9 @@ def load_run(run_dir: str | Path, render_mode: str | None = None) -> tuple[dict[
     """A finished run's resolved spec (``config.json``), its trained model (``model.zip``; SB3
     unpickles it, so load only runs you trust) and a fresh env of its task."""
     import gymnasium as gym
-    from stable_baselines3 import PPO
 
     from sb3_latent_bonus import ENV_ID
-    from sb3_latent_bonus.experiments.algorithms import FastTRPO
+    from sb3_latent_bonus.experiments.algorithms import FastPPO, FastTRPO
 
     run = Path(run_dir)
     config_path, model_path = run / "config.json", run / "model.zip"
@@ -124,7 +123,7 @@ def load_run(run_dir: str | Path, render_mode: str | None = None) -> tuple[dict[
         if not p.is_file():
             raise FileNotFoundError(f"{p} not found: is {run} a finished run folder (train --out)?")
     spec = json.loads(config_path.read_text())
-    algo_class: Any = FastTRPO if spec["algo"] == "trpo" else PPO
+    algo_class: Any = FastTRPO if spec["algo"] == "trpo" else FastPPO
     model = algo_class.load(model_path, device="cpu")
     env = gym.make(ENV_ID, task_id=spec["task_id"], render_mode=render_mode, **spec.get("env_kwargs", {}))
     return spec, model, env

@@ -21,7 +21,7 @@ from sb3_latent_bonus.serialization import atomic_write_text
 METHODS = tuple(METHOD_TABLE)
 #: algorithm -> the arguments a run gives it unless ``algo_kwargs`` says otherwise.
 #: TRPO is :class:`~sb3_latent_bonus.experiments.algorithms.FastTRPO` (Fisher-vector products on
-#: every 5th sample) with the critic settings the presets always had; PPO is SB3's with
+#: every 5th sample) with the critic settings the presets always had; PPO runs with
 #: minibatches of 256 (SB3's default is 64). Both learnt at least as well as the settings before
 #: 0.2 on the validation tasks; larger critic minibatches and shorter rollouts make a run cheaper
 #: still but learnt less there (docs: "Experiments", *Throughput*), so they are opt-in
@@ -29,7 +29,9 @@ METHODS = tuple(METHOD_TABLE)
 #: rounding, cheaper on CPU); a run's ``algo_kwargs["policy_kwargs"]`` is merged into
 #: :data:`POLICY_DEFAULTS` key by key. Since 0.4 the policy is
 #: :class:`~sb3_latent_bonus.experiments.algorithms.LeanMlpPolicy`: ``MlpPolicy``'s steps bit for
-#: bit, with less overhead per call.
+#: bit, with less overhead per call; and PPO is
+#: :class:`~sb3_latent_bonus.experiments.algorithms.FastPPO`: SB3's update with a hand-written
+#: gradient (autograd's to float rounding).
 ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
     "trpo": {
         "target_kl": 0.02,
@@ -229,13 +231,12 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
     (``Distribution.set_default_validate_args(False)``) for the process.
     """
     import torch
-    from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.logger import configure
 
     from sb3_latent_bonus import ENV_ID
     from sb3_latent_bonus.envs.vector import make_pusher_vec_env
-    from sb3_latent_bonus.experiments.algorithms import FastTRPO, LeanMlpPolicy
+    from sb3_latent_bonus.experiments.algorithms import FastPPO, FastTRPO, LeanMlpPolicy
     from sb3_latent_bonus.wrappers import VecLatentEntropyBonus
 
     out = Path(out_dir)
@@ -273,7 +274,7 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
     # The distributions' argument checks cost a sixth of each policy forward; a run's policy
     # builds them from its own outputs only, whose finiteness its losses would show.
     torch.distributions.Distribution.set_default_validate_args(False)
-    algo_class: Any = FastTRPO if spec.algo == "trpo" else PPO
+    algo_class: Any = FastTRPO if spec.algo == "trpo" else FastPPO
     model = algo_class(LeanMlpPolicy, setup.venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
     use_tb = tensorboard_available() if tensorboard is None else tensorboard
     if use_tb and not tensorboard_available():
