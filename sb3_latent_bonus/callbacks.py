@@ -1,20 +1,23 @@
-"""SB3 callbacks: refit the VAE after every rollout (Algorithm 1), checkpoint the bonus, and
-the action-entropy reward bonus of the paper's baselines."""
+"""SB3 callbacks: refit the VAE after every rollout (Algorithm 1), checkpoint the bonus, the
+action-entropy reward bonus of the paper's baselines, and self-imitation of successful
+episodes."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 import torch
+from gymnasium import spaces
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 from stable_baselines3.common.env_util import unwrap_wrapper
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, unwrap_vec_wrapper
 
 from sb3_latent_bonus.bonus import BonusModel, BonusStats
-from sb3_latent_bonus.features import map_batch
+from sb3_latent_bonus.features import map_batch, stack_batches
 from sb3_latent_bonus.wrappers import LatentEntropyBonusWrapper, VecLatentEntropyBonus
 
 BonusWrapper = LatentEntropyBonusWrapper | VecLatentEntropyBonus
@@ -243,6 +246,170 @@ class ActionEntropyBonusCallback(BaseCallback):
         self.logger.record("bonus/beta", self.beta)
         for key, value in self.stats.pop().items():
             self.logger.record(key, value)
+
+
+class SelfImitationCallback(BaseCallback):
+    """Self-imitation of the successful episodes: after every update of the algorithm, a few
+    gradient steps that raise the policy's log-likelihood of the actions it took in episodes
+    that reached the reward.
+
+    After Oh et al. (2018), *Self-Imitation Learning*, whose loss weighs each stored action by
+    ``max(R - V(s), 0)``. Here the value function estimates the return of the bonus-including
+    reward, which is not the return to imitate, so the weight is replaced by a filter: only
+    episodes whose extrinsic return exceeds ``reward_threshold`` are kept, each up to its last
+    rewarded step (what the agent did after it cannot have earned the reward), and every kept
+    action weighs the same. As in that paper, each action's negative log-likelihood is clipped
+    at ``max_nlogp``, so actions the policy now finds very unlikely stop pulling on it.
+
+    The extrinsic reward is ``info["extrinsic_reward"]`` where a bonus wrapper wrote it (the
+    reward SB3 stores may include the bonus), else the step's reward. The steps train the
+    actor only (its feature extractor, latent net and action head; not ``log_std`` and not the
+    critic), with their own Adam optimizer, so the algorithm's optimizer state is untouched.
+    They run when the next rollout starts, that is after each ``train()``, and log
+    ``sil/loss``, ``sil/transitions`` and ``sil/episodes``. The buffer is not saved with the
+    model.
+
+    :param n_updates: gradient steps after every update (0: only record).
+    :param batch_size: stored transitions per step (all of them when fewer are stored).
+    :param buffer_size: transitions kept; the oldest are dropped first.
+    :param learning_rate: of the callback's Adam optimizer.
+    :param max_nlogp: clip of each action's negative log-likelihood.
+    :param reward_threshold: an episode is kept when its extrinsic return exceeds this.
+    :param seed: of the minibatch draws (default: the algorithm's seed).
+    """
+
+    def __init__(
+        self,
+        n_updates: int = 4,
+        batch_size: int = 256,
+        buffer_size: int = 50_000,
+        learning_rate: float = 3e-4,
+        max_nlogp: float = 5.0,
+        reward_threshold: float = 0.0,
+        seed: int | None = None,
+        verbose: int = 0,
+    ) -> None:
+        super().__init__(verbose)
+        for name, value, low in (
+            ("n_updates", n_updates, 0),
+            ("batch_size", batch_size, 1),
+            ("buffer_size", buffer_size, 1),
+        ):
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"{name} must be an int >= {low}, got {value!r}")
+        for name, number in (("learning_rate", learning_rate), ("max_nlogp", max_nlogp)):
+            if isinstance(number, bool) or not isinstance(number, (int, float)) or not number > 0:
+                raise ValueError(f"{name} must be a number > 0, got {number!r}")
+        if isinstance(reward_threshold, bool) or not isinstance(reward_threshold, (int, float)):
+            raise ValueError(f"reward_threshold must be a number, got {reward_threshold!r}")
+        self.n_updates, self.batch_size, self.buffer_size = n_updates, batch_size, buffer_size
+        self.learning_rate, self.max_nlogp = float(learning_rate), float(max_nlogp)
+        self.reward_threshold = float(reward_threshold)
+        self.seed = seed
+        #: stored transitions: observation batches and actions, oldest first.
+        self.observations: list[object] = []
+        self.actions: list[np.ndarray] = []
+        self.kept_episodes = 0
+        self._episodes: list[list[tuple[object, np.ndarray, float]]] = []
+        self._updated_once = False
+        self._optimizer: torch.optim.Optimizer | None = None
+        self._rng = np.random.default_rng(seed)
+
+    def _init_callback(self) -> None:
+        from stable_baselines3.common.policies import ActorCriticPolicy
+
+        if not isinstance(self.model, OnPolicyAlgorithm):
+            raise ValueError(
+                f"SelfImitationCallback needs an on-policy algorithm (PPO, A2C, TRPO), got {type(self.model).__name__}"
+            )
+        policy = self.model.policy
+        if not isinstance(policy, ActorCriticPolicy):
+            raise ValueError(f"SelfImitationCallback needs an ActorCriticPolicy, got {type(policy).__name__}")
+        params = {id(p): p for p in policy.pi_features_extractor.parameters()}
+        for module in (policy.mlp_extractor.policy_net, policy.action_net):
+            params.update({id(p): p for p in module.parameters()})
+        self._optimizer = torch.optim.Adam(list(params.values()), lr=self.learning_rate)
+        if self.seed is None and self.model.seed is not None:
+            self._rng = np.random.default_rng(self.model.seed)
+        self._episodes = [[] for _ in range(self.model.n_envs)]
+
+    @property
+    def n_transitions(self) -> int:
+        """Transitions stored now."""
+        return len(self.actions)
+
+    def _on_step(self) -> bool:
+        obs, actions = self.model._last_obs, self.locals.get("actions")  # the step's observation and action
+        rewards, dones, infos = self.locals.get("rewards"), self.locals.get("dones"), self.locals.get("infos")
+        if actions is None or rewards is None or dones is None or infos is None or obs is None:
+            raise ValueError("SelfImitationCallback needs an on-policy algorithm's collect_rollouts (PPO, A2C, TRPO)")
+        actions = np.asarray(actions)
+        for i, episode in enumerate(self._episodes):
+            extrinsic = float(infos[i].get("extrinsic_reward", rewards[i]))
+            episode.append((_copy_row(obs, i), actions[i].copy(), extrinsic))
+            if dones[i]:
+                self._keep(episode)
+                self._episodes[i] = []
+        return True
+
+    def _keep(self, episode: list[tuple[object, np.ndarray, float]]) -> None:
+        rewards = [r for _, _, r in episode]
+        if sum(rewards) <= self.reward_threshold:
+            return
+        last = max(t for t, r in enumerate(rewards) if r > 0) if any(r > 0 for r in rewards) else len(episode) - 1
+        for obs, action, _ in episode[: last + 1]:
+            self.observations.append(obs)
+            self.actions.append(action)
+        self.kept_episodes += 1
+        excess = len(self.actions) - self.buffer_size
+        if excess > 0:
+            del self.observations[:excess], self.actions[:excess]
+
+    def _on_rollout_start(self) -> None:
+        if not self._updated_once:  # the first rollout: no update has run yet
+            self._updated_once = True
+            return
+        self.update()
+
+    def update(self) -> float | None:
+        """Take ``n_updates`` self-imitation steps now; the mean loss, or ``None`` without any
+        stored transition."""
+        from stable_baselines3.common.policies import ActorCriticPolicy
+        from stable_baselines3.common.utils import obs_as_tensor
+
+        if self._optimizer is None:
+            raise RuntimeError("SelfImitationCallback.update() before the callback was initialised by learn()")
+        self.logger.record("sil/transitions", self.n_transitions)
+        self.logger.record("sil/episodes", self.kept_episodes)
+        if not self.actions or self.n_updates == 0:
+            return None
+        policy = cast(ActorCriticPolicy, self.model.policy)
+        discrete = isinstance(self.model.action_space, spaces.Discrete)
+        losses = []
+        policy.set_training_mode(True)
+        for _ in range(self.n_updates):
+            n = len(self.actions)
+            rows = self._rng.choice(n, size=min(self.batch_size, n), replace=False)
+            obs = obs_as_tensor(stack_batches([self.observations[j] for j in rows]), policy.device)
+            actions = torch.as_tensor(np.stack([self.actions[j] for j in rows]), device=policy.device)
+            if discrete:
+                actions = actions.long().flatten()
+            log_prob = policy.get_distribution(obs).log_prob(actions)
+            loss = torch.clamp(-log_prob, max=self.max_nlogp).mean()
+            self._optimizer.zero_grad()
+            loss.backward()
+            self._optimizer.step()
+            policy.zero_grad(set_to_none=True)  # log_std's and the critic's too: the algorithm's next step starts clean
+            losses.append(float(loss.detach()))
+        policy.set_training_mode(False)
+        mean = float(np.mean(losses))
+        self.logger.record("sil/loss", mean)
+        return mean
+
+
+def _copy_row(batch: Any, i: int) -> Any:
+    """A copy of observation ``i`` of a batch (an array, or a dict of arrays)."""
+    return map_batch(lambda a: np.array(a[i], copy=True), batch)
 
 
 def save_bonus_beside(model_path: str | Path, venv: VecEnv) -> list[Path]:

@@ -205,3 +205,130 @@ def test_the_bonus_share_of_rewards_and_advantages_is_logged() -> None:
     assert rest > 4.0  # 4 task rewards (t=3 twice per env) plus SB3's bootstrap at the 4 truncations
     assert logged[1][0] == pytest.approx(bonus / (bonus + rest), rel=1e-5)
     assert 0.0 < logged[1][1] < 1.0
+
+
+def _imitating(
+    env_fn: object = CounterEnv,
+    algo_cls: type = PPO,
+    steps: int = 40,
+    policy: str = "MlpPolicy",
+    log_dir: Path | None = None,
+    **kwargs: object,
+) -> tuple:
+    """An algorithm on 2 envs (rollouts of 2 x 10 steps) trained ``steps`` env steps with a
+    SelfImitationCallback(**kwargs); returns both."""
+    from sb3_latent_bonus import SelfImitationCallback
+
+    callback = SelfImitationCallback(**kwargs)  # type: ignore[arg-type]
+    extra = {"batch_size": 20, "n_epochs": 1} if algo_cls is PPO else {}
+    model = algo_cls(policy, DummyVecEnv([env_fn] * 2), n_steps=10, seed=0, device="cpu", **extra)  # type: ignore[list-item]
+    model.set_logger(configure(None if log_dir is None else str(log_dir), [] if log_dir is None else ["csv"]))
+    model.learn(steps, callback=callback, log_interval=1)
+    return model, callback
+
+
+def test_self_imitation_keeps_successful_episodes_up_to_their_last_reward() -> None:
+    """CounterEnv(length=5): reward 1 at the 3rd step, so each episode keeps the observations
+    t = 0, 1, 2 before its first three steps and the actions taken there."""
+    model, callback = _imitating()
+    assert callback.kept_episodes == 8  # 40 steps of 2 envs / 5
+    assert callback.n_transitions == 24
+    np.testing.assert_allclose([float(o[0]) for o in callback.observations], [0.0, 0.1, 0.2] * 8, rtol=0, atol=1e-7)
+    # the last rollout's actions (the buffer is flattened env by env after train()): env 0's
+    # episodes at rollout steps 0-2 and 5-7, env 1's likewise, kept in the order they ended
+    flat = model.rollout_buffer.actions
+    expected = [flat[env * 10 + step] for start in (0, 5) for env in (0, 1) for step in range(start, start + 3)]
+    np.testing.assert_array_equal(np.stack(callback.actions[-12:]), np.stack(expected))
+
+
+def test_self_imitation_ignores_unrewarded_episodes_and_the_bonus() -> None:
+    from functools import partial
+
+    _, callback = _imitating(partial(CounterEnv, rewarded_step=99))
+    assert callback.n_transitions == 0 and callback.kept_episodes == 0
+    assert callback.update() is None  # nothing to imitate: no step
+    # the bonus wrapper's rewards are positive at every step; only the extrinsic one counts
+    from sb3_latent_bonus import SelfImitationCallback
+
+    venv = VecLatentEntropyBonus(DummyVecEnv([partial(CounterEnv, rewarded_step=99)] * 2), beta=10.0, scoring="step")
+    sil = SelfImitationCallback()
+    PPO("MlpPolicy", venv, n_steps=10, batch_size=20, n_epochs=1, seed=0, device="cpu").learn(20, callback=sil)
+    assert sil.n_transitions == 0
+    # a threshold above the task return keeps nothing either
+    assert _imitating(reward_threshold=1.0)[1].n_transitions == 0
+
+
+def test_self_imitation_trains_the_actor_only_and_raises_the_likelihood() -> None:
+    import torch
+
+    model, callback = _imitating(n_updates=0, learning_rate=1e-2)
+    policy = model.policy
+    obs = torch.as_tensor(np.stack(callback.observations))
+    actions = torch.as_tensor(np.stack(callback.actions))
+    before = {k: v.clone() for k, v in policy.state_dict().items()}
+    with torch.no_grad():
+        old = policy.get_distribution(obs).log_prob(actions).mean()
+    callback.n_updates = 20
+    loss = callback.update()
+    assert loss is not None and model.logger.name_to_value["sil/loss"] == loss
+    with torch.no_grad():
+        new = policy.get_distribution(obs).log_prob(actions).mean()
+    assert new > old
+    after = policy.state_dict()
+    changed = {k for k in before if not torch.equal(before[k], after[k])}
+    assert changed and all(k.startswith(("mlp_extractor.policy_net", "action_net")) for k in changed)
+    assert all(p.grad is None for p in policy.parameters())  # the algorithm's next step starts clean
+
+
+@pytest.mark.parametrize("algo_cls", [A2C, TRPO])
+def test_self_imitation_runs_with_other_on_policy_algorithms_and_dict_observations(
+    algo_cls: type, tmp_path: Path
+) -> None:
+    import csv
+
+    from toy_envs import DictCounterEnv
+
+    for env_fn, policy in ((CounterEnv, "MlpPolicy"), (DictCounterEnv, "MultiInputPolicy")):
+        log_dir = tmp_path / policy
+        _, callback = _imitating(env_fn, algo_cls, 60, policy, log_dir, n_updates=2)
+        assert callback.n_transitions == 36
+        with open(log_dir / "progress.csv") as f:
+            rows = list(csv.DictReader(f))
+        losses = [float(r["sil/loss"]) for r in rows if r.get("sil/loss")]
+        assert losses and all(np.isfinite(losses))  # the steps ran after the first and second updates
+    assert set(callback.observations[0]) == {"t"}
+
+
+def test_self_imitation_drops_the_oldest_transitions() -> None:
+    _, callback = _imitating(buffer_size=10)
+    assert callback.n_transitions == 10 and callback.kept_episodes == 8
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"n_updates": -1}, "n_updates must be an int >= 0"),
+        ({"batch_size": 0}, "batch_size must be an int >= 1"),
+        ({"buffer_size": 2.5}, "buffer_size must be an int >= 1"),
+        ({"learning_rate": 0.0}, "learning_rate must be a number > 0"),
+        ({"max_nlogp": -1}, "max_nlogp must be a number > 0"),
+        ({"reward_threshold": "high"}, "reward_threshold must be a number"),
+    ],
+)
+def test_self_imitation_refuses_bad_arguments(kwargs: dict[str, object], match: str) -> None:
+    from sb3_latent_bonus import SelfImitationCallback
+
+    with pytest.raises(ValueError, match=match):
+        SelfImitationCallback(**kwargs)  # type: ignore[arg-type]
+
+
+def test_self_imitation_needs_an_on_policy_algorithm() -> None:
+    from stable_baselines3 import SAC
+
+    from sb3_latent_bonus import SelfImitationCallback
+
+    with pytest.raises(RuntimeError, match="before the callback was initialised"):
+        SelfImitationCallback().update()
+    model = SAC("MlpPolicy", DummyVecEnv([CounterEnv]), learning_starts=1, seed=0, device="cpu")
+    with pytest.raises(ValueError, match="needs an on-policy algorithm"):
+        model.learn(5, callback=SelfImitationCallback())

@@ -70,6 +70,9 @@ def test_summarise_by_hand() -> None:
         ({"method": "none", "total_steps": 10}, "less than one rollout"),
         ({"method": "none", "vec_env": "subproc"}, "vec_env must be one of"),
         ({"method": "none", "bonus_kwargs": {"normalize": "refit"}}, "method 'none' has no state bonus"),
+        ({"method": "none", "self_imitation": [4]}, "self_imitation must be a dict"),
+        ({"method": "none", "self_imitation": {"n_updates": -1}}, "n_updates must be an int >= 0"),
+        ({"method": "none", "self_imitation": {"steps": 4}}, "self_imitation: .*unexpected keyword argument 'steps'"),
     ],
 )
 def test_bad_specs(kwargs: dict, match: str) -> None:
@@ -160,3 +163,31 @@ def test_runs_write_tensorboard_event_files_with_the_bonus_keys(tmp_path: Path) 
         tensorboard=False,
     )
     assert not (tmp_path / "plain" / "tb").exists()
+
+
+@pytest.mark.parametrize("algo", ["trpo", "ppo"])
+def test_self_imitation_is_added_to_a_run_and_logged(tmp_path: Path, algo: str) -> None:
+    from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
+    from sb3_latent_bonus.experiments.diagnose import read_progress
+
+    # delta=1 rewards every step: every episode is kept, whole
+    spec = RunSpec(
+        method="none",
+        algo=algo,
+        total_steps=512,
+        n_envs=2,
+        n_steps=64,
+        env_kwargs={"delta": 1.0},
+        algo_kwargs={"batch_size": 64},
+        self_imitation={"n_updates": 2, "batch_size": 32},
+    )
+    run_one(spec, tmp_path / "r")
+    progress = read_progress(tmp_path / "r" / "progress.csv")
+    import numpy as np
+
+    # 4 rollouts of 2 x 64 steps: one 100-step episode per env ended in the second
+    np.testing.assert_array_equal(progress["sil/transitions"][1:], [0, 200, 200])
+    assert np.isfinite(progress["sil/loss"][-1])  # steps once something was stored
+    # a grid passes it to every run, whatever the method
+    config = BenchmarkConfig(self_imitation={"n_updates": 2})
+    assert config.run_spec("full", 1_000_000, 0).self_imitation == {"n_updates": 2}

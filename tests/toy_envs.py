@@ -86,3 +86,22 @@ class CrashEnv(CounterEnv):
 
             os._exit(3)
         return super().step(action)
+
+
+class DictCounterEnv(gym.Env[dict, np.ndarray]):
+    """CounterEnv's episodes with a Dict observation ``{"t": [t / 10]}``."""
+
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012
+
+    def __init__(self, length: int = 5, rewarded_step: int = 3) -> None:
+        self.inner = CounterEnv(length, rewarded_step)
+        self.observation_space = gym.spaces.Dict({"t": gym.spaces.Box(-10.0, 10.0, (1,), np.float32)})
+        self.action_space = self.inner.action_space
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
+        obs, info = self.inner.reset(seed=seed)
+        return {"t": obs[:1]}, info
+
+    def step(self, action: np.ndarray) -> tuple[dict, float, bool, bool, dict]:
+        obs, reward, terminated, truncated, info = self.inner.step(action)
+        return {"t": obs[:1]}, reward, terminated, truncated, info

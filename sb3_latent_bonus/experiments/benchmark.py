@@ -66,6 +66,9 @@ class BenchmarkConfig:
         ids from 2,000,000: for tuning settings without looking at the reported tasks).
     :param env_kwargs: more arguments of the env (e.g. ``{"reward_type": "binary"}``), the same
         for the prior tasks' collection and for every run.
+    :param self_imitation: arguments of the
+        :class:`~sb3_latent_bonus.callbacks.SelfImitationCallback` every run adds (every method
+        alike), or ``None`` (default) for none.
     """
 
     algo: str = "trpo"
@@ -85,6 +88,7 @@ class BenchmarkConfig:
     task_set: str = "new"
     bonus_kwargs: dict[str, Any] = field(default_factory=dict)
     env_kwargs: dict[str, Any] = field(default_factory=dict)
+    self_imitation: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if self.task_set not in TASK_SETS:
@@ -116,6 +120,7 @@ class BenchmarkConfig:
             algo_kwargs=dict(self.algo_kwargs),
             bonus_kwargs=dict(self.bonus_kwargs) if method in BONUS_METHODS else {},
             env_kwargs=dict(self.env_kwargs),
+            self_imitation=None if self.self_imitation is None else dict(self.self_imitation),
         )
 
     @classmethod

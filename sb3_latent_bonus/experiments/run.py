@@ -80,6 +80,9 @@ class RunSpec:
     :param bonus_kwargs: more arguments of the state bonus
         (:class:`~sb3_latent_bonus.wrappers.VecLatentEntropyBonus` and
         :class:`~sb3_latent_bonus.bonus.BonusModel`; state-bonus methods only).
+    :param self_imitation: arguments of a
+        :class:`~sb3_latent_bonus.callbacks.SelfImitationCallback` that the run adds (every
+        method alike; ``{}`` for its defaults), or ``None`` (default) for none.
     """
 
     method: str
@@ -98,9 +101,19 @@ class RunSpec:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
     bonus_kwargs: dict[str, Any] = field(default_factory=dict)
+    self_imitation: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         method = get_method(self.method)
+        if self.self_imitation is not None:
+            from sb3_latent_bonus.callbacks import SelfImitationCallback
+
+            if not isinstance(self.self_imitation, dict):
+                raise ValueError(f"self_imitation must be a dict of arguments or None, got {self.self_imitation!r}")
+            try:
+                SelfImitationCallback(**self.self_imitation)  # its own checks name the argument
+            except TypeError as exc:
+                raise ValueError(f"self_imitation: {exc}") from exc
         if self.bonus_kwargs and not method.state_bonus:
             raise ValueError(f"bonus_kwargs are for the state-bonus methods; method {self.method!r} has no state bonus")
         if self.algo not in ALGOS:
@@ -285,7 +298,12 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
 
         logger = Logger(str(out), [*logger.output_formats, make_output_format("tensorboard", str(out / "tb"))])
     model.set_logger(logger)
-    model.learn(spec.total_steps, callback=[recorder, *setup.callbacks])
+    callbacks = [recorder, *setup.callbacks]
+    if spec.self_imitation is not None:
+        from sb3_latent_bonus.callbacks import SelfImitationCallback
+
+        callbacks.append(SelfImitationCallback(**spec.self_imitation))
+    model.learn(spec.total_steps, callback=callbacks)
     model.save(out / "model.zip")
     if isinstance(setup.venv, VecLatentEntropyBonus):
         setup.venv.save_bonus(out / "model_bonus.pt")
