@@ -332,3 +332,16 @@ def test_self_imitation_needs_an_on_policy_algorithm() -> None:
     model = SAC("MlpPolicy", DummyVecEnv([CounterEnv]), learning_starts=1, seed=0, device="cpu")
     with pytest.raises(ValueError, match="needs an on-policy algorithm"):
         model.learn(5, callback=SelfImitationCallback())
+
+
+def test_self_imitation_changes_nothing_before_a_success() -> None:
+    from functools import partial
+
+    import torch
+
+    never = partial(CounterEnv, rewarded_step=99)
+    with_it, _ = _imitating(never, steps=60)
+    model = PPO("MlpPolicy", DummyVecEnv([never] * 2), n_steps=10, batch_size=20, n_epochs=1, seed=0, device="cpu")
+    model.learn(60)
+    for (name, a), b in zip(with_it.policy.state_dict().items(), model.policy.state_dict().values()):
+        assert torch.equal(a, b), name
