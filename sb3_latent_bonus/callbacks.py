@@ -263,11 +263,14 @@ class SelfImitationCallback(BaseCallback):
 
     The extrinsic reward is ``info["extrinsic_reward"]`` where a bonus wrapper wrote it (the
     reward SB3 stores may include the bonus), else the step's reward. The steps train the
-    actor only (its feature extractor, latent net and action head; not ``log_std`` and not the
-    critic), with their own Adam optimizer, so the algorithm's optimizer state is untouched.
+    actor only (its feature extractor, latent net and action head, and ``log_std`` only with
+    ``train_log_std=True``; never the critic), with their own Adam optimizer, so the
+    algorithm's optimizer state is untouched.
     They run when the next rollout starts, that is after each ``train()``, and log
-    ``sil/loss``, ``sil/transitions`` and ``sil/episodes``. The buffer is not saved with the
-    model.
+    ``sil/loss``, ``sil/transitions`` and ``sil/episodes``. Observations are stored as the
+    policy saw them (under ``VecNormalize``: normalised with the statistics of that step). The
+    buffer is not saved with the model. Until the first kept episode ends the callback changes
+    nothing: a run takes the same steps as without it (tested).
 
     :param n_updates: gradient steps after every update (0: only record).
     :param batch_size: stored transitions per step (all of them when fewer are stored).
@@ -275,6 +278,9 @@ class SelfImitationCallback(BaseCallback):
     :param learning_rate: of the callback's Adam optimizer.
     :param max_nlogp: clip of each action's negative log-likelihood.
     :param reward_threshold: an episode is kept when its extrinsic return exceeds this.
+    :param train_log_std: also fit the Gaussian policy's ``log_std`` (state-independent) to the
+        kept actions, as SIL's loss does; off by default, so the action noise stays the
+        algorithm's.
     :param seed: of the minibatch draws (default: the algorithm's seed).
     """
 
@@ -286,6 +292,7 @@ class SelfImitationCallback(BaseCallback):
         learning_rate: float = 3e-4,
         max_nlogp: float = 5.0,
         reward_threshold: float = 0.0,
+        train_log_std: bool = False,
         seed: int | None = None,
         verbose: int = 0,
     ) -> None:
@@ -305,6 +312,7 @@ class SelfImitationCallback(BaseCallback):
         self.n_updates, self.batch_size, self.buffer_size = n_updates, batch_size, buffer_size
         self.learning_rate, self.max_nlogp = float(learning_rate), float(max_nlogp)
         self.reward_threshold = float(reward_threshold)
+        self.train_log_std = bool(train_log_std)
         self.seed = seed
         #: stored transitions: observation batches and actions, oldest first.
         self.observations: list[object] = []
@@ -328,6 +336,14 @@ class SelfImitationCallback(BaseCallback):
         params = {id(p): p for p in policy.pi_features_extractor.parameters()}
         for module in (policy.mlp_extractor.policy_net, policy.action_net):
             params.update({id(p): p for p in module.parameters()})
+        log_std = getattr(policy, "log_std", None)
+        if self.train_log_std:
+            if not isinstance(log_std, torch.nn.Parameter):
+                raise ValueError(
+                    f"train_log_std=True needs a policy with a log_std parameter (a Gaussian policy); "
+                    f"{type(policy).__name__} over {self.model.action_space} has none"
+                )
+            params[id(log_std)] = log_std
         self._optimizer = torch.optim.Adam(list(params.values()), lr=self.learning_rate)
         if self.seed is None and self.model.seed is not None:
             self._rng = np.random.default_rng(self.model.seed)
