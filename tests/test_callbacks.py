@@ -279,6 +279,26 @@ def test_self_imitation_trains_the_actor_only_and_raises_the_likelihood() -> Non
     assert changed and all(k.startswith(("mlp_extractor.policy_net", "action_net")) for k in changed)
     assert all(p.grad is None for p in policy.parameters())  # the algorithm's next step starts clean
 
+    # with train_log_std=True the noise is fitted too
+    model, callback = _imitating(n_updates=0, learning_rate=1e-2, train_log_std=True)
+    log_std = model.policy.log_std.detach().clone()
+    callback.n_updates = 20
+    callback.update()
+    assert not torch.equal(model.policy.log_std.detach(), log_std)
+    assert all(torch.equal(a, b) for k, (a, b) in _pairs(before, model.policy.state_dict()) if "value" in k)
+
+
+def _pairs(a: dict, b: dict) -> list:
+    return [(k, (a[k], b[k])) for k in a]
+
+
+def test_train_log_std_needs_a_gaussian_policy() -> None:
+    from sb3_latent_bonus import SelfImitationCallback
+
+    model = PPO("MlpPolicy", make_vec_env("CartPole-v1", n_envs=1, seed=0), n_steps=16, batch_size=16, device="cpu")
+    with pytest.raises(ValueError, match="train_log_std=True needs a policy with a log_std parameter"):
+        model.learn(16, callback=SelfImitationCallback(train_log_std=True))
+
 
 @pytest.mark.parametrize("algo_cls", [A2C, TRPO])
 def test_self_imitation_runs_with_other_on_policy_algorithms_and_dict_observations(
