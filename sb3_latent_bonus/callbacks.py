@@ -215,8 +215,10 @@ class ActionEntropyBonusCallback(BaseCallback):
     (PPO, A2C, TRPO), as in the first author's code. (PPO's ``ent_coef`` is another thing: a
     loss term, not a reward, and TRPO has none.) It edits the reward array of
     ``collect_rollouts`` in place in ``_on_step``, which SB3 calls before storing the step, so
-    the bonus takes part in GAE like the state bonuses. Logs ``bonus/mean``, ``bonus/std``
-    and ``bonus/beta`` each rollout, like :class:`VAERetrainCallback`.
+    the bonus takes part in GAE like the state bonuses. Like the bonus wrappers it writes the
+    reward before the bonus to ``info["extrinsic_reward"]`` (where no wrapper did), which
+    :class:`SelfImitationCallback` reads. Logs ``bonus/mean``, ``bonus/std`` and
+    ``bonus/beta`` each rollout, like :class:`VAERetrainCallback`.
 
     :param beta: weight of the bonus, >= 0.
     """
@@ -238,6 +240,8 @@ class ActionEntropyBonusCallback(BaseCallback):
             )
         neg_log_pi = -(log_probs.detach().cpu().numpy() if isinstance(log_probs, torch.Tensor) else log_probs)
         bonus = self.beta * np.asarray(neg_log_pi, dtype=np.float64).reshape(rewards.shape)
+        for info, r in zip(self.locals.get("infos") or [], rewards.tolist()):
+            info.setdefault("extrinsic_reward", r)  # as the bonus wrappers: the reward before any bonus
         rewards += bonus.astype(rewards.dtype)
         self.stats.add(bonus.ravel(), neg_log_pi.ravel())
         return True

@@ -167,6 +167,24 @@ def test_action_entropy_bonus_reaches_the_buffer(algo_cls: type, kwargs: dict) -
     np.testing.assert_allclose(algo.rollout_buffer.rewards[-1], seen[-1][1], rtol=1e-6)
 
 
+def test_self_imitation_reads_the_reward_before_the_action_entropy_bonus() -> None:
+    """The action-entropy bonus is positive at every step; self-imitation must not take every
+    episode for a success (the callback writes info["extrinsic_reward"] as the wrappers do)."""
+    from functools import partial
+
+    from sb3_latent_bonus import SelfImitationCallback
+
+    never = partial(CounterEnv, rewarded_step=99)
+    sil = SelfImitationCallback()
+    model = PPO("MlpPolicy", DummyVecEnv([never] * 2), n_steps=10, batch_size=20, n_epochs=1, seed=0, device="cpu")
+    model.learn(40, callback=[ActionEntropyBonusCallback(beta=1.0), sil])
+    assert sil.n_transitions == 0
+    sil = SelfImitationCallback()
+    model = PPO("MlpPolicy", DummyVecEnv([CounterEnv] * 2), n_steps=10, batch_size=20, n_epochs=1, seed=0, device="cpu")
+    model.learn(40, callback=[ActionEntropyBonusCallback(beta=1.0), sil])
+    assert sil.n_transitions == 24  # the rewarded episodes, up to their reward, as without the bonus
+
+
 def test_the_bonus_share_of_rewards_and_advantages_is_logged() -> None:
     from stable_baselines3 import PPO
     from stable_baselines3.common.logger import configure
