@@ -520,11 +520,13 @@ class FastPPO(PPO):
                     policy_loss = -th.min(policy_loss_1, policy_loss_2).mean()
                     pg_losses.append(policy_loss.detach())
                     clip_fractions.append(th.mean((th.abs(ratio.detach() - 1) > clip_range).float()))
+                    value_diff = None
                     if clip_range_vf is None:
                         values_pred = values
                     else:
                         old_values = all_old_values[batch]
-                        values_pred = old_values + th.clamp(values - old_values, -clip_range_vf, clip_range_vf)
+                        value_diff = values - old_values
+                        values_pred = old_values + th.clamp(value_diff, -clip_range_vf, clip_range_vf)
                     value_loss = F.mse_loss(returns, values_pred)
                     value_losses.append(value_loss.detach())
                     entropy_loss = -th.mean(-log_prob) if entropy_or_none is None else -th.mean(entropy_or_none)
@@ -542,9 +544,8 @@ class FastPPO(PPO):
                 if grad is not None and cache is not None:
                     with th.no_grad():
                         g_values = self.vf_coef * 2.0 / len(returns) * (values_pred - returns)
-                        if clip_range_vf is not None:  # clamp passes the gradient on its closed interval
-                            diff = values - all_old_values[batch]
-                            g_values = g_values * ((diff >= -clip_range_vf) & (diff <= clip_range_vf))
+                        if clip_range_vf is not None and value_diff is not None:  # clamp: gradient on [-c, c]
+                            g_values = g_values * ((value_diff >= -clip_range_vf) & (value_diff <= clip_range_vf))
                         g_log_prob = _clipped_surrogate_grad(
                             policy_loss_1, policy_loss_2, ratio, advantages, 1 - clip_range, 1 + clip_range
                         )
