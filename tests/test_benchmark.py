@@ -10,6 +10,7 @@ from sb3_latent_bonus.cli import main
 from sb3_latent_bonus.experiments.benchmark import (
     PRESETS,
     BenchmarkConfig,
+    _duration_text,
     _ratio_text,
     _ratios,
     aggregate,
@@ -37,6 +38,9 @@ def test_benchmark_writes_outputs_and_resumes(tmp_path: Path) -> None:
     messages: list[str] = []
     summary = run_benchmark(TINY, tmp_path, n_jobs=2, progress=messages.append)
     assert "6 runs, 0 already done, 6 to go" in " ".join(messages)
+    finished = [m for m in messages if m.startswith("[runs] ") and ": final success " in m]
+    assert len(finished) == 6
+    assert all(" left)" in m for m in finished[:-1]) and " left)" not in finished[-1]  # a time estimate until the last
     for name in ("results.json", "table.md", "success_curves.png", "config.json", "encoder.pt"):
         assert (tmp_path / name).stat().st_size > 0
     assert set(summary["methods"]) == {"latent", "oracle", "none"}
@@ -48,6 +52,12 @@ def test_benchmark_writes_outputs_and_resumes(tmp_path: Path) -> None:
     again = run_benchmark(TINY, tmp_path, n_jobs=2, progress=messages.append)
     assert "6 runs, 6 already done, 0 to go" in " ".join(messages)
     assert again["runs"] == summary["runs"]
+
+
+def test_duration_text() -> None:
+    assert _duration_text(39.6) == "about 40 s"
+    assert _duration_text(7 * 60 + 20) == "about 7 min"
+    assert _duration_text(2 * 3600 + 5 * 60 + 10) == "about 2 h 05 min"
 
 
 def test_config_round_trip_and_overrides(tmp_path: Path) -> None:

@@ -218,13 +218,18 @@ def run_benchmark(
     specs = run_specs(config, encoder)
     todo = [s for s in specs if not (out / "runs" / s.run_id / RESULTS_FILE).exists()]
     progress(f"[runs] {len(specs)} runs, {len(specs) - len(todo)} already done, {len(todo)} to go")
-    finished = len(specs) - len(todo)
+    finished = already = len(specs) - len(todo)
+    t_runs = time.perf_counter()
 
     def done(r: dict[str, Any]) -> None:
         nonlocal finished
         finished += 1
         success, seconds = r["final_success"], r["seconds"]
-        progress(f"[runs] {finished}/{len(specs)} {r['run_id']}: final success {success:.2f} ({seconds:.0f} s)")
+        left = len(specs) - finished
+        eta = ""
+        if left:  # this sitting's wall time per finished run, parallel runs included
+            eta = f"; {_duration_text(left * (time.perf_counter() - t_runs) / (finished - already))} left"
+        progress(f"[runs] {finished}/{len(specs)} {r['run_id']}: final success {success:.2f} ({seconds:.0f} s{eta})")
 
     jobs = [(s, str((out / "runs" / s.run_id).resolve()), tensorboard) for s in todo]
     run_jobs(_run, jobs, backend=backend, n_jobs=n_jobs, address=address, on_result=done)
@@ -232,6 +237,14 @@ def run_benchmark(
     summary["wall_seconds_this_sitting"] = time.perf_counter() - t0
     atomic_write_text(out / "results.json", json.dumps(summary, indent=1) + "\n")
     return summary
+
+
+def _duration_text(seconds: float) -> str:
+    """``"about 2 h 05 min"``, ``"about 7 min"`` or ``"about 40 s"``."""
+    if seconds < 60:
+        return f"about {seconds:.0f} s"
+    minutes = round(seconds / 60)
+    return f"about {minutes // 60} h {minutes % 60:02d} min" if minutes >= 60 else f"about {minutes} min"
 
 
 def load_config(out_dir: str | Path) -> BenchmarkConfig:
