@@ -18,6 +18,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, unwrap_vec_wra
 
 from sb3_latent_bonus.bonus import BonusModel, BonusStats
 from sb3_latent_bonus.features import map_batch, stack_batches
+from sb3_latent_bonus.numpy_nn import single_blas_thread
 from sb3_latent_bonus.wrappers import LatentEntropyBonusWrapper, VecLatentEntropyBonus
 
 BonusWrapper = LatentEntropyBonusWrapper | VecLatentEntropyBonus
@@ -169,6 +170,12 @@ class VAERetrainCallback(BaseCallback):
         }
 
     def _on_rollout_end(self) -> None:
+        # The rollout's scoring and the refit are the bonus's large matrix products: one BLAS
+        # thread (the same results; see single_blas_thread).
+        with single_blas_thread():
+            self._score_and_refit()
+
+    def _score_and_refit(self) -> None:
         for w in self.deferred:
             self._relabel(w)
         for k, (model, wrappers) in enumerate(self.groups):

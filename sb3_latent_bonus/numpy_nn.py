@@ -9,11 +9,31 @@ autograd in the tests.
 from __future__ import annotations
 
 import itertools
+from contextlib import AbstractContextManager
 from typing import Any
 
 import numpy as np
 
 ACTIVATIONS = ("relu", "tanh", "elu")
+
+_BLAS_CONTROLLER: Any = None
+
+
+def single_blas_thread() -> AbstractContextManager[Any]:
+    """A context in which NumPy's BLAS (OpenBLAS, MKL, ...) runs on one thread.
+
+    At this module's sizes (a few thousand rows of 32 units) a multi-threaded matrix product is
+    no faster, and its worker threads, which spin while they wait, take the cores of whatever
+    else runs: two training runs on two cores each refit their VAE several times slower. The
+    results are the same bit for bit (each output element is summed in the same order). Uses
+    ``threadpoolctl``; the previous thread counts come back on exit. About 10 us per use.
+    """
+    global _BLAS_CONTROLLER
+    if _BLAS_CONTROLLER is None:
+        from threadpoolctl import ThreadpoolController
+
+        _BLAS_CONTROLLER = ThreadpoolController()  # scans the loaded libraries once (ms)
+    return _BLAS_CONTROLLER.limit(limits=1, user_api="blas")
 
 
 class NumpyMLP:

@@ -383,3 +383,19 @@ def test_self_imitation_changes_nothing_before_a_success() -> None:
     model.learn(60)
     for (name, a), b in zip(with_it.policy.state_dict().items(), model.policy.state_dict().values()):
         assert torch.equal(a, b), name
+
+
+def test_the_refit_runs_on_one_blas_thread(monkeypatch: pytest.MonkeyPatch) -> None:
+    from threadpoolctl import threadpool_info
+
+    seen: list[list[int]] = []
+    fit = BonusModel.fit
+
+    def spy(self: BonusModel) -> object:
+        seen.append([lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"])
+        return fit(self)
+
+    monkeypatch.setattr(BonusModel, "fit", spy)
+    env = LatentEntropyBonusWrapper(CounterEnv(), beta=10.0)
+    _ppo(env).learn(60, callback=VAERetrainCallback())
+    assert len(seen) == 3 and all(threads and set(threads) == {1} for threads in seen)

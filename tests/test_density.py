@@ -144,3 +144,37 @@ def test_bad_latents_are_refused() -> None:
         vae.fit(np.array([[0.0, np.inf]]))
     with pytest.raises(ValueError, match="empty"):
         vae.fit(np.zeros((0, 2)))
+
+
+def _blas_threads() -> list[int]:
+    from threadpoolctl import threadpool_info
+
+    return [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
+
+
+def test_single_blas_thread_limits_blas_and_restores_it() -> None:
+    from sb3_latent_bonus.numpy_nn import single_blas_thread
+
+    before = _blas_threads()
+    with single_blas_thread():
+        assert _blas_threads() == [1] * len(before)
+    assert _blas_threads() == before
+
+
+def test_one_blas_thread_gives_the_same_fit_and_scores_bit_for_bit() -> None:
+    from sb3_latent_bonus.numpy_nn import single_blas_thread
+
+    z = np.random.default_rng(0).standard_normal((3000, 6))  # products large enough to thread
+    runs = []
+    for limit in (False, True):
+        vae = VAEDensity(input_dim=6, seed=3)
+        if limit:
+            with single_blas_thread():
+                vae.fit(z, epochs=2)
+                scores = vae.score(z)
+        else:
+            vae.fit(z, epochs=2)
+            scores = vae.score(z)
+        runs.append((scores, np.concatenate([p.ravel() for p in vae.optimizer.params])))
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])

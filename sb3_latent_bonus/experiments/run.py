@@ -241,7 +241,8 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
         ``tensorboard`` package is installed.
 
     It sets torch's threads to 1 and turns off ``torch.distributions``' argument validation
-    (``Distribution.set_default_validate_args(False)``) for the process.
+    (``Distribution.set_default_validate_args(False)``) for the process, and trains with NumPy's
+    BLAS on one thread (:func:`~sb3_latent_bonus.numpy_nn.single_blas_thread`).
     """
     import torch
     from stable_baselines3.common.env_util import make_vec_env
@@ -250,6 +251,7 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
     from sb3_latent_bonus import ENV_ID
     from sb3_latent_bonus.envs.vector import make_pusher_vec_env
     from sb3_latent_bonus.experiments.algorithms import FastPPO, FastTRPO, LeanMlpPolicy
+    from sb3_latent_bonus.numpy_nn import single_blas_thread
     from sb3_latent_bonus.wrappers import VecLatentEntropyBonus
 
     out = Path(out_dir)
@@ -303,7 +305,8 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
         from sb3_latent_bonus.callbacks import SelfImitationCallback
 
         callbacks.append(SelfImitationCallback(**spec.self_imitation))
-    model.learn(spec.total_steps, callback=callbacks)
+    with single_blas_thread():
+        model.learn(spec.total_steps, callback=callbacks)
     model.save(out / "model.zip")
     if isinstance(setup.venv, VecLatentEntropyBonus):
         setup.venv.save_bonus(out / "model_bonus.pt")
