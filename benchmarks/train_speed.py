@@ -3,13 +3,17 @@ presets had before version 0.2 and one of the opt-in faster settings
 (:data:`~sb3_latent_bonus.experiments.run.FAST_SETTINGS`), for TRPO and for PPO, with the latent
 bonus on.
 
-    python benchmarks/train_speed.py [--steps 163840] [--rounds 2] [--encoder runs/encoder.pt] [--algos trpo ppo]
+    python benchmarks/train_speed.py [--steps 163840] [--rounds 2] [--encoder ENC] [--algos trpo ppo] [--jobs 1]
 
 All settings run the same code (``run_one``) on the same validation task and seed, interleaved
 ``--rounds`` times in this one process; the figure is env steps per second (a run's own timer,
 from building its env to its results), the median over the rounds, and its ratio to the
 settings before 0.2. Without ``--encoder`` it uses the paper grid's encoder
 committed in ``docs/results/paper-ppo``.
+
+With ``--jobs N`` every measurement is N copies of the same run at once in N worker processes,
+as ``benchmark --jobs N`` runs a grid; the figure is then the mean of their env steps per second,
+the per-run speed inside a grid on this machine.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import json
 import statistics
 import tempfile
 from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -109,6 +114,18 @@ def steps_per_second(spec: RunSpec, before: bool = False) -> float:
     return spec.total_steps / float(result["seconds"])
 
 
+def _rate(spec: RunSpec, before: bool) -> float:
+    """:func:`steps_per_second` in a worker process."""
+    return steps_per_second(spec, before=before)
+
+
+def measure(spec: RunSpec, before: bool, pool: ProcessPoolExecutor | None, jobs: int) -> float:
+    """Env steps/s of ``spec``: one run here, or the mean of ``jobs`` copies run at once in ``pool``."""
+    if pool is None:
+        return steps_per_second(spec, before=before)
+    return statistics.mean(pool.map(_rate, [spec] * jobs, [before] * jobs))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=163_840, help="env steps per run (default: a paper run's 163840)")
@@ -116,10 +133,32 @@ def main() -> None:
     parser.add_argument("--encoder", default=str(DEFAULT_ENCODER), help="encoder file for the latent bonus")
     parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
     parser.add_argument("--algos", nargs="+", choices=("trpo", "ppo"), default=["trpo", "ppo"], help="(default: both)")
+    parser.add_argument("--jobs", type=int, default=1, help="copies of each run at once, as in a grid (default: 1)")
     args = parser.parse_args()
+    if args.jobs < 1:
+        parser.error(f"--jobs must be >= 1, got {args.jobs}")
+    with contextlib.ExitStack() as stack:
+        pool = stack.enter_context(ProcessPoolExecutor(args.jobs)) if args.jobs > 1 else None
+        out = _measure_all(args, pool)
+    print()
+    where = "one run at a time" if args.jobs == 1 else f"{args.jobs} copies of each run at once, per run"
+    print(f"latent bonus, {args.steps:,} steps per run, {where}, median of {args.rounds} interleaved rounds (steps/s)")
+    print("| algorithm | before 0.2 | paper preset now | ratio | opt-in fast settings | ratio |")
+    print("|---|---|---|---|---|---|")
+    for algo, r in out.items():
+        print(
+            f"| {algo.upper()} | {r['before']:,.0f} | {r['preset']:,.0f} | {r['preset_ratio']:.2f}x "
+            f"| {r['fast']:,.0f} | {r['fast_ratio']:.2f}x |"
+        )
+    if args.json:
+        Path(args.json).write_text(json.dumps({**out, "jobs": args.jobs}, indent=1) + "\n")
+
+
+def _measure_all(args: argparse.Namespace, pool: ProcessPoolExecutor | None) -> dict[str, dict[str, float]]:
     out: dict[str, dict[str, float]] = {}
     for algo in args.algos:  # warm-up: the first optimizer of a process imports torch._dynamo (about 1.4 s)
-        steps_per_second(replace(preset_spec(algo, 2048, args.encoder), n_envs=8, n_steps=256))
+        warm = replace(preset_spec(algo, 2048, args.encoder), n_envs=8, n_steps=256)
+        measure(warm, False, pool, args.jobs)
     for algo in args.algos:
         specs = {
             "before": before_spec(algo, args.steps, args.encoder),
@@ -129,7 +168,7 @@ def main() -> None:
         seen: dict[str, list[float]] = {name: [] for name in specs}
         for r in range(args.rounds):
             for name, spec in specs.items():
-                seen[name].append(steps_per_second(spec, before=name == "before"))
+                seen[name].append(measure(spec, name == "before", pool, args.jobs))
                 print(f"{algo} round {r + 1} {name:7s} {seen[name][-1]:8.0f} steps/s", flush=True)
         medians = {name: statistics.median(v) for name, v in seen.items()}
         out[algo] = {
@@ -137,17 +176,7 @@ def main() -> None:
             "preset_ratio": medians["preset"] / medians["before"],
             "fast_ratio": medians["fast"] / medians["before"],
         }
-    print()
-    print(f"latent bonus, {args.steps:,} steps per run, median of {args.rounds} interleaved rounds (steps/s)")
-    print("| algorithm | before 0.2 | paper preset now | ratio | opt-in fast settings | ratio |")
-    print("|---|---|---|---|---|---|")
-    for algo, r in out.items():
-        print(
-            f"| {algo.upper()} | {r['before']:,.0f} | {r['preset']:,.0f} | {r['preset_ratio']:.2f}x "
-            f"| {r['fast']:,.0f} | {r['fast_ratio']:.2f}x |"
-        )
-    if args.json:
-        Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
+    return out
 
 
 if __name__ == "__main__":
