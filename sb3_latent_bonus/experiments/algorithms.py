@@ -111,32 +111,45 @@ class FastTRPO(TRPO):
         returns = buffer.to_torch(buffer.returns).flatten()
         optimizer = self.policy.optimizer
         critic = _MLPCritic.of(self.policy) if self.manual_critic_grad else None
-        direct: _DirectFusedAdam | None = None
+        losses: list[th.Tensor] = []
         if critic is not None:
             optimizer.zero_grad()  # the actor's parameters keep no gradient: the step skips them
             critic.allocate_grads()
-        losses = []
+            with th.no_grad():
+                self._manual_critic_steps(critic, obs, returns, n, batch_size, losses)
+        else:
+            for _ in range(self.n_critic_updates):
+                indices = th.as_tensor(np.random.permutation(n))  # noqa: NPY002  (RolloutBuffer.get's generator)
+                for start in range(0, n, batch_size):
+                    batch = indices[start : start + batch_size]
+                    value_loss = F.mse_loss(returns[batch], self.policy.predict_values(obs[batch]).flatten())
+                    losses.append(value_loss.detach())
+                    optimizer.zero_grad()
+                    value_loss.backward()
+                    for param in self._actor_params:  # as sb3-contrib: the KL constraint owns them
+                        param.grad = None
+                    optimizer.step()
+        if losses:
+            self.logger.record("train/value_loss", float(np.mean(th.stack(losses).double().numpy())))
+
+    def _manual_critic_steps(
+        self, critic: _MLPCritic, obs: th.Tensor, returns: th.Tensor, n: int, batch_size: int, losses: list[th.Tensor]
+    ) -> None:
+        """The critic's steps with the hand-written gradient (gradient recording off): the same
+        permutations and minibatches as the autograd loop, each loss appended to ``losses``."""
+        optimizer = self.policy.optimizer
+        direct: _DirectFusedAdam | None = None
         for _ in range(self.n_critic_updates):
             indices = th.as_tensor(np.random.permutation(n))  # noqa: NPY002  (RolloutBuffer.get's generator)
             for start in range(0, n, batch_size):
                 batch = indices[start : start + batch_size]
-                if critic is not None:
-                    losses.append(critic.set_mse_grad(obs[batch], returns[batch]))
-                    if direct is not None:
-                        direct.step()
-                    else:  # the first step creates Adam's state; later ones may skip torch.optim's dispatch
-                        optimizer.step()
-                        direct = _DirectFusedAdam.of(optimizer, critic.parameters)
-                    continue
-                value_loss = F.mse_loss(returns[batch], self.policy.predict_values(obs[batch]).flatten())
-                losses.append(value_loss.detach())
-                optimizer.zero_grad()
-                value_loss.backward()
-                for param in self._actor_params:  # as sb3-contrib: the KL constraint owns them
-                    param.grad = None
-                optimizer.step()
-        if losses:
-            self.logger.record("train/value_loss", float(np.mean(th.stack(losses).double().numpy())))
+                # index_select: the rows obs[batch] takes, without Tensor.__getitem__'s parsing.
+                losses.append(critic.mse_grad_(obs.index_select(0, batch), returns.index_select(0, batch)))
+                if direct is not None:
+                    direct.step()
+                else:  # the first step creates Adam's state; later ones may skip torch.optim's dispatch
+                    optimizer.step()
+                    direct = _DirectFusedAdam.of(optimizer, critic.parameters)
 
     def _subsampled_kl(self) -> th.Tensor:
         """The mean KL between the current policy and a frozen copy of it on every
@@ -232,11 +245,14 @@ class _MLPCritic:
         ``mse(returns, V(obs))`` (in place where :meth:`allocate_grads` gave it one); returns
         that loss."""
         with th.no_grad():
-            inputs, out = _mlp_forward(self.hidden, self.head, obs.flatten(1).float())
-            values = out.squeeze(1)
-            error = values - returns
-            loss = error.square().mean()
-            _mlp_backward(self.hidden, self.head, inputs, (error * (2.0 / len(returns))).unsqueeze(1))
+            return self.mse_grad_(obs, returns)
+
+    def mse_grad_(self, obs: th.Tensor, returns: th.Tensor) -> th.Tensor:
+        """:meth:`set_mse_grad` for a caller that has turned gradient recording off."""
+        inputs, out = _mlp_forward(self.hidden, self.head, obs.flatten(1).float())
+        error = out.squeeze(1) - returns
+        loss = error.square().mean()
+        _mlp_backward(self.hidden, self.head, inputs, (error * (2.0 / returns.shape[0])).unsqueeze(1))
         return loss
 
 
@@ -263,7 +279,8 @@ def _mlp_backward(
     for k in range(len(hidden) - 1, -1, -1):
         linear, act = hidden[k]
         out = inputs[k + 1]
-        d_pre = d_in * (1.0 - out * out) if act is th.tanh else d_in * (out > 0)
+        # th.rsub(x, 1.0) is 1.0 - x without Tensor.__rsub__'s Python wrapper.
+        d_pre = d_in * th.rsub(out * out, 1.0) if act is th.tanh else d_in * (out > 0)
         _set_grad(linear.weight, th.mm, d_pre.t(), inputs[k])
         _set_grad(linear.bias, th.sum, d_pre, 0)
         if k:
