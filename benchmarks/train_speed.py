@@ -33,6 +33,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 from torch.distributions import Distribution
 
+from sb3_latent_bonus import callbacks, numpy_nn
 from sb3_latent_bonus.envs.tasks import validation_tasks
 from sb3_latent_bonus.experiments import algorithms
 from sb3_latent_bonus.experiments.algorithms import FastPPO, FastTRPO, LeanMlpPolicy
@@ -91,9 +92,12 @@ def code_before() -> Iterator[None]:
     """Run the code of before 0.2: FastTRPO with sb3-contrib's own actor-gradient code and critic
     loop (with ``fisher_subsample=1`` the whole update is then sb3-contrib's), FastPPO with SB3's
     ``PPO.train``, SB3's ``MlpPolicy`` (``ActorCriticPolicy``; ``run_one`` uses
-    ``LeanMlpPolicy`` since 0.4), and ``torch.distributions`` validating its arguments
-    (``run_one`` turns that off since 0.4)."""
+    ``LeanMlpPolicy`` since 0.4), ``torch.distributions`` validating its arguments
+    (``run_one`` turns that off since 0.4), and NumPy's BLAS on its own thread count (``run_one``
+    and ``VAERetrainCallback`` limit it to one thread since 0.4)."""
     saved = FastTRPO._compute_actor_grad, FastTRPO.train, FastPPO.train, Distribution.set_default_validate_args
+    saved_blas = numpy_nn.single_blas_thread, callbacks.single_blas_thread
+    numpy_nn.single_blas_thread = callbacks.single_blas_thread = contextlib.nullcontext
     FastTRPO._compute_actor_grad = TRPO._compute_actor_grad  # type: ignore[method-assign]
     FastTRPO.train = TRPO.train  # type: ignore[method-assign]
     FastPPO.train = PPO.train  # type: ignore[method-assign]
@@ -103,6 +107,7 @@ def code_before() -> Iterator[None]:
         yield
     finally:
         FastTRPO._compute_actor_grad, FastTRPO.train, FastPPO.train = saved[:3]  # type: ignore[method-assign]
+        numpy_nn.single_blas_thread, callbacks.single_blas_thread = saved_blas
         Distribution.set_default_validate_args = staticmethod(saved[3])  # type: ignore[method-assign]
         algorithms.LeanMlpPolicy = LeanMlpPolicy  # type: ignore[misc]
 
