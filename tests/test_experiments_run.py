@@ -191,3 +191,21 @@ def test_self_imitation_is_added_to_a_run_and_logged(tmp_path: Path, algo: str) 
     # a grid passes it to every run, whatever the method
     config = BenchmarkConfig(self_imitation={"n_updates": 2})
     assert config.run_spec("full", 1_000_000, 0).self_imitation == {"n_updates": 2}
+
+
+def test_a_run_trains_on_one_blas_thread(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from threadpoolctl import threadpool_info
+
+    from sb3_latent_bonus.experiments.run import EpisodeRecorder
+
+    seen: list[list[int]] = []
+    rollout_end = EpisodeRecorder._on_rollout_end
+
+    def spy(self: EpisodeRecorder) -> None:
+        seen.append([lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"])
+        rollout_end(self)
+
+    monkeypatch.setattr(EpisodeRecorder, "_on_rollout_end", spy)
+    spec = RunSpec(method="none", total_steps=128, n_envs=2, n_steps=64, algo_kwargs={"batch_size": 64})
+    run_one(spec, tmp_path / "r")
+    assert len(seen) == 1 and all(threads and set(threads) == {1} for threads in seen)
