@@ -16,24 +16,16 @@ import argparse
 import contextlib
 import statistics
 from concurrent.futures import ProcessPoolExecutor
-from typing import Any
 
-from train_speed import DEFAULT_ENCODER, preset_spec, steps_per_second
+from train_speed import DEFAULT_ENCODER, blas_own_threads, preset_spec, steps_per_second
 
 from sb3_latent_bonus.experiments.run import RunSpec
 
 
 def _rate(spec: RunSpec, one_thread: bool) -> float:
     """Env steps/s of one run in a worker; without ``one_thread``, BLAS keeps its thread count."""
-    from sb3_latent_bonus import callbacks, numpy_nn
-
-    saved = numpy_nn.single_blas_thread, callbacks.single_blas_thread
-    if not one_thread:
-        numpy_nn.single_blas_thread = callbacks.single_blas_thread = contextlib.nullcontext
-    try:
+    with contextlib.nullcontext() if one_thread else blas_own_threads():
         return steps_per_second(spec)
-    finally:
-        numpy_nn.single_blas_thread, callbacks.single_blas_thread = saved
 
 
 def main() -> None:
@@ -47,7 +39,7 @@ def main() -> None:
     spec = preset_spec(args.algo, args.steps, args.encoder)
     seen: dict[str, list[float]] = {"one BLAS thread": [], "BLAS's own threads": []}
     with ProcessPoolExecutor(args.jobs) as pool:
-        warm: Any = preset_spec(args.algo, 2048, args.encoder)
+        warm = preset_spec(args.algo, 2048, args.encoder)
         list(pool.map(_rate, [warm] * args.jobs, [True] * args.jobs))
         for r in range(args.rounds):
             for name in seen:

@@ -88,6 +88,18 @@ def fast_spec(algo: str, steps: int, encoder: str) -> RunSpec:
 
 
 @contextlib.contextmanager
+def blas_own_threads() -> Iterator[None]:
+    """Runs in which NumPy's BLAS keeps its own thread count: ``run_one`` and
+    ``VAERetrainCallback`` skip :func:`~sb3_latent_bonus.numpy_nn.single_blas_thread`."""
+    saved = numpy_nn.single_blas_thread, callbacks.single_blas_thread
+    numpy_nn.single_blas_thread = callbacks.single_blas_thread = contextlib.nullcontext
+    try:
+        yield
+    finally:
+        numpy_nn.single_blas_thread, callbacks.single_blas_thread = saved
+
+
+@contextlib.contextmanager
 def code_before() -> Iterator[None]:
     """Run the code of before 0.2: FastTRPO with sb3-contrib's own actor-gradient code and critic
     loop (with ``fisher_subsample=1`` the whole update is then sb3-contrib's), FastPPO with SB3's
@@ -96,18 +108,16 @@ def code_before() -> Iterator[None]:
     (``run_one`` turns that off since 0.4), and NumPy's BLAS on its own thread count (``run_one``
     and ``VAERetrainCallback`` limit it to one thread since 0.4)."""
     saved = FastTRPO._compute_actor_grad, FastTRPO.train, FastPPO.train, Distribution.set_default_validate_args
-    saved_blas = numpy_nn.single_blas_thread, callbacks.single_blas_thread
-    numpy_nn.single_blas_thread = callbacks.single_blas_thread = contextlib.nullcontext
     FastTRPO._compute_actor_grad = TRPO._compute_actor_grad  # type: ignore[method-assign]
     FastTRPO.train = TRPO.train  # type: ignore[method-assign]
     FastPPO.train = PPO.train  # type: ignore[method-assign]
     Distribution.set_default_validate_args = staticmethod(lambda value: saved[3](True))  # type: ignore[method-assign]
     algorithms.LeanMlpPolicy = ActorCriticPolicy  # type: ignore[misc]  # what run_one imports
     try:
-        yield
+        with blas_own_threads():
+            yield
     finally:
         FastTRPO._compute_actor_grad, FastTRPO.train, FastPPO.train = saved[:3]  # type: ignore[method-assign]
-        numpy_nn.single_blas_thread, callbacks.single_blas_thread = saved_blas
         Distribution.set_default_validate_args = staticmethod(saved[3])  # type: ignore[method-assign]
         algorithms.LeanMlpPolicy = LeanMlpPolicy  # type: ignore[misc]
 

@@ -24,7 +24,7 @@ def single_blas_thread() -> AbstractContextManager[Any]:
 
     At this module's sizes (a few thousand rows of 32 units) a multi-threaded matrix product is
     no faster, and its worker threads, which spin while they wait, take the cores of whatever
-    else runs: two training runs on two cores each refit their VAE several times slower. The
+    else runs: two training runs on two cores refit their VAE about twice as slowly. The
     results are the same bit for bit (each output element is summed in the same order). Uses
     ``threadpoolctl``; the previous thread counts come back on exit. About 10 us per use.
     """

@@ -386,13 +386,13 @@ def test_self_imitation_changes_nothing_before_a_success() -> None:
 
 
 def test_the_refit_runs_on_one_blas_thread(monkeypatch: pytest.MonkeyPatch) -> None:
-    from threadpoolctl import threadpool_info
+    from tests_support import blas_threads
 
     seen: list[list[int]] = []
     fit = BonusModel.fit
 
     def spy(self: BonusModel) -> object:
-        seen.append([lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"])
+        seen.append(blas_threads())
         return fit(self)
 
     monkeypatch.setattr(BonusModel, "fit", spy)

@@ -146,19 +146,16 @@ def test_bad_latents_are_refused() -> None:
         vae.fit(np.zeros((0, 2)))
 
 
-def _blas_threads() -> list[int]:
-    from threadpoolctl import threadpool_info
-
-    return [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
-
-
 def test_single_blas_thread_limits_blas_and_restores_it() -> None:
+    from tests_support import blas_threads
+
     from sb3_latent_bonus.numpy_nn import single_blas_thread
 
-    before = _blas_threads()
+    before = blas_threads()
+    assert before
     with single_blas_thread():
-        assert _blas_threads() == [1] * len(before)
-    assert _blas_threads() == before
+        assert blas_threads() == [1] * len(before)
+    assert blas_threads() == before
 
 
 def test_one_blas_thread_gives_the_same_fit_and_scores_bit_for_bit() -> None:

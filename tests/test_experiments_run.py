@@ -194,7 +194,7 @@ def test_self_imitation_is_added_to_a_run_and_logged(tmp_path: Path, algo: str) 
 
 
 def test_a_run_trains_on_one_blas_thread(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from threadpoolctl import threadpool_info
+    from tests_support import blas_threads
 
     from sb3_latent_bonus.experiments.run import EpisodeRecorder
 
@@ -202,7 +202,7 @@ def test_a_run_trains_on_one_blas_thread(tmp_path: Path, monkeypatch: pytest.Mon
     rollout_end = EpisodeRecorder._on_rollout_end
 
     def spy(self: EpisodeRecorder) -> None:
-        seen.append([lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"])
+        seen.append(blas_threads())
         rollout_end(self)
 
     monkeypatch.setattr(EpisodeRecorder, "_on_rollout_end", spy)

@@ -5,6 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 
+def blas_threads() -> list[int]:
+    """The thread count of every BLAS library loaded in this process (threadpoolctl)."""
+    from threadpoolctl import threadpool_info
+
+    return [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
+
+
 def tiny_pusher_encoder(root: Path, steps: int = 600) -> Path:
     """A pusher encoder trained for a few steps on two scripted prior tasks (seconds)."""
     from sb3_latent_bonus import PriorTaskDataset, train_encoder
