@@ -30,6 +30,7 @@ from pathlib import Path
 
 from sb3_contrib import TRPO
 from stable_baselines3 import PPO
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.policies import ActorCriticPolicy
 from torch.distributions import Distribution
 
@@ -104,10 +105,13 @@ def code_before() -> Iterator[None]:
     """Run the code of before 0.2: FastTRPO with sb3-contrib's own actor-gradient code and critic
     loop (with ``fisher_subsample=1`` the whole update is then sb3-contrib's), FastPPO with SB3's
     ``PPO.train``, SB3's ``MlpPolicy`` (``ActorCriticPolicy``; ``run_one`` uses
-    ``LeanMlpPolicy`` since 0.4), ``torch.distributions`` validating its arguments
+    ``LeanMlpPolicy`` since 0.4), SB3's ``collect_rollouts`` (``FastTRPO`` and ``FastPPO`` collect
+    with the policy in NumPy since 0.4), ``torch.distributions`` validating its arguments
     (``run_one`` turns that off since 0.4), and NumPy's BLAS on its own thread count (``run_one``
     and ``VAERetrainCallback`` limit it to one thread since 0.4)."""
     saved = FastTRPO._compute_actor_grad, FastTRPO.train, FastPPO.train, Distribution.set_default_validate_args
+    lean_collect = algorithms._LeanRollouts.collect_rollouts
+    algorithms._LeanRollouts.collect_rollouts = OnPolicyAlgorithm.collect_rollouts  # type: ignore[assignment]
     FastTRPO._compute_actor_grad = TRPO._compute_actor_grad  # type: ignore[method-assign]
     FastTRPO.train = TRPO.train  # type: ignore[method-assign]
     FastPPO.train = PPO.train  # type: ignore[method-assign]
@@ -120,6 +124,7 @@ def code_before() -> Iterator[None]:
         FastTRPO._compute_actor_grad, FastTRPO.train, FastPPO.train = saved[:3]  # type: ignore[method-assign]
         Distribution.set_default_validate_args = staticmethod(saved[3])  # type: ignore[method-assign]
         algorithms.LeanMlpPolicy = LeanMlpPolicy  # type: ignore[misc]
+        algorithms._LeanRollouts.collect_rollouts = lean_collect  # type: ignore[method-assign]
 
 
 def steps_per_second(spec: RunSpec, before: bool = False) -> float:

@@ -1,8 +1,12 @@
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import pytest
 import torch
 from sb3_contrib import TRPO
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 
 import sb3_latent_bonus as slb
@@ -144,6 +148,8 @@ def test_the_lean_policy_takes_mlp_policys_steps_bit_for_bit(algo: str, kwargs: 
     from sb3_latent_bonus.experiments.algorithms import LeanMlpPolicy
 
     cls = {"PPO": PPO, "TRPO": FastTRPO, "A2C": A2C}[algo]
+    if cls is FastTRPO:
+        kwargs = {**kwargs, "lean_rollouts": False}  # the NumPy rollouts are the policy's to float rounding
     theirs = _learnt(cls, "MlpPolicy", **kwargs)
     ours = _learnt(cls, LeanMlpPolicy, **kwargs)
     assert theirs.keys() == ours.keys()
@@ -259,7 +265,7 @@ def test_fast_ppo_without_the_hand_gradient_is_sb3s_ppo_bit_for_bit(kwargs: dict
     from sb3_latent_bonus.experiments.algorithms import FastPPO
 
     theirs = _ppo(PPO, **kwargs)
-    ours = _ppo(FastPPO, manual_grad=False, **kwargs)
+    ours = _ppo(FastPPO, manual_grad=False, lean_rollouts=False, **kwargs)
     for (name, a), b in zip(ours.policy.state_dict().items(), theirs.policy.state_dict().values()):  # type: ignore[attr-defined]
         assert torch.equal(a, b), name
     assert ours.logger.name_to_value == theirs.logger.name_to_value  # type: ignore[attr-defined]
@@ -407,3 +413,98 @@ def test_the_direct_gradient_clip_is_torchs_bit_for_bit(max_norm: float) -> None
     for p, c in zip(params, copies):
         assert torch.equal(p.grad, c.grad)  # type: ignore[arg-type]
     assert torch.equal(params[0].grad, before) == (max_norm > 1)  # type: ignore[arg-type]  # clipped only when small
+
+
+class _LocalsProbe(BaseCallback):
+    """Keeps the types of the rollout's ``values`` and ``log_probs`` locals; stops the rollout
+    after ``stop_after`` steps if given."""
+
+    def __init__(self, stop_after: int | None = None) -> None:
+        super().__init__()
+        self.seen: set[type] = set()
+        self.stop_after = stop_after
+
+    def _on_step(self) -> bool:
+        self.seen |= {type(self.locals["values"]), type(self.locals["log_probs"])}
+        return self.stop_after is None or self.n_calls < self.stop_after
+
+
+def _set_up(
+    algo: str, lean: bool = True, policy: object = None, callbacks: Sequence[BaseCallback] = (), **kwargs: object
+) -> tuple[Any, BaseCallback]:
+    """A model of 4 envs x 128 steps set up to learn (its first observation drawn)."""
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from sb3_latent_bonus.experiments.algorithms import FastPPO, LeanMlpPolicy
+
+    cls = FastTRPO if algo == "trpo" else FastPPO
+    model = cls(policy or LeanMlpPolicy, _venv(), n_steps=128, seed=0, device="cpu", lean_rollouts=lean, **kwargs)
+    _, callback = model._setup_learn(512, callback=CallbackList(list(callbacks)))
+    callback.on_training_start(locals(), globals())
+    return model, callback
+
+
+def _one_rollout(algo: str, lean: bool, probe: BaseCallback | None = None, **policy_kwargs: object) -> tuple[Any, bool]:
+    """One rollout of 4 envs x 128 steps (each env's 100-step episode ends by its time limit,
+    so the bootstrap runs) from the same seed, with the action-entropy bonus reading the
+    ``log_probs`` local; returns the model and what ``collect_rollouts`` returned."""
+    from sb3_latent_bonus.callbacks import ActionEntropyBonusCallback
+
+    callbacks = [ActionEntropyBonusCallback(beta=0.5), *([probe] if probe is not None else [])]
+    model, callback = _set_up(algo, lean, callbacks=callbacks, policy_kwargs=policy_kwargs)
+    complete = model.collect_rollouts(model.env, callback, model.rollout_buffer, 128)  # type: ignore[attr-defined]
+    return model, complete
+
+
+@pytest.mark.parametrize("algo", ["trpo", "ppo"])
+@pytest.mark.parametrize("activation", [torch.nn.Tanh, torch.nn.ReLU])
+def test_the_lean_rollouts_fill_the_buffer_as_sb3s_collect_rollouts(algo: str, activation: type) -> None:
+    import numpy as np
+
+    theirs, _ = _one_rollout(algo, lean=False, activation_fn=activation)
+    probe = _LocalsProbe()
+    ours, complete = _one_rollout(algo, lean=True, probe=probe, activation_fn=activation)
+    assert complete
+    a, b = ours.rollout_buffer, theirs.rollout_buffer  # type: ignore[attr-defined]
+    assert a.full and a.pos == b.pos == 128
+    for name in (
+        "observations",
+        "actions",
+        "rewards",
+        "episode_starts",
+        "values",
+        "log_probs",
+        "advantages",
+        "returns",
+    ):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-5, atol=1e-5, err_msg=name)
+    assert b.episode_starts[100:].any()  # episodes ended inside the rollout (time limit: bootstrapped)
+    np.testing.assert_allclose(ours._last_obs, theirs._last_obs, atol=1e-5)  # type: ignore[attr-defined]
+    assert ours.num_timesteps == theirs.num_timesteps == 512  # type: ignore[attr-defined]
+    assert len(ours.ep_info_buffer) == len(theirs.ep_info_buffer) == 4  # type: ignore[attr-defined]
+    assert probe.seen == {torch.Tensor}  # as SB3's: values and log_probs are tensors for callbacks
+
+
+def test_the_lean_rollouts_learn_as_sb3s_collect_rollouts() -> None:
+    from sb3_latent_bonus.experiments.algorithms import LeanMlpPolicy
+
+    theirs = _learnt(FastTRPO, LeanMlpPolicy, batch_size=128, lean_rollouts=False)
+    ours = _learnt(FastTRPO, LeanMlpPolicy, batch_size=128)
+    for name, value in theirs.items():
+        torch.testing.assert_close(ours[name], value, rtol=1e-4, atol=1e-5, msg=name)
+
+
+def test_the_lean_rollouts_stop_when_a_callback_says_so() -> None:
+    model, complete = _one_rollout("trpo", lean=True, probe=_LocalsProbe(stop_after=3))
+    assert not complete and model.num_timesteps == 12  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize(
+    ("policy", "kwargs"),
+    [("MlpPolicy", {}), (None, {"use_sde": True}), (None, {"lean": False})],
+)
+def test_other_policies_and_settings_take_sb3s_collect_rollouts(policy: object, kwargs: dict[str, object]) -> None:
+    lean, _ = _set_up("trpo")
+    assert lean._numpy_actor_critic(lean.rollout_buffer) is not None  # type: ignore[attr-defined]
+    other, _ = _set_up("trpo", policy=policy, **kwargs)
+    assert other._numpy_actor_critic(other.rollout_buffer) is None  # type: ignore[attr-defined]

@@ -36,6 +36,14 @@ backward pass): minibatches indexed from the flattened rollout, the gradient of 
 written out by hand for :class:`LeanMlpPolicy` (autograd's to float rounding, tested), the
 gradient clip and the fused Adam step called directly (bit for bit, tested). With
 ``manual_grad=False`` its update is SB3's bit for bit.
+
+Both collect their rollouts through :class:`_LeanRollouts` (since 0.4, ``lean_rollouts=True``):
+SB3's ``collect_rollouts`` step for step, with :class:`LeanMlpPolicy`'s forward pass run in
+NumPy on views of its parameters and the rollout buffer written directly. A profile put the
+policy's forward pass at 16% of a TRPO preset run, most of it torch's per-operation overhead
+on 8 observations. The actions, values and log-probabilities are torch's to float rounding
+(not bit for bit: NumPy's matrix products and ``tanh`` are other kernels; tested), from the
+same draws of torch's generator.
 """
 
 from __future__ import annotations
@@ -58,7 +66,144 @@ from torch import nn
 from torch.nn import functional as F
 
 
-class FastTRPO(TRPO):
+class _NumpyActorCritic:
+    """:class:`LeanMlpPolicy`'s lean forward pass in NumPy (float32) on views of its parameters,
+    for the rollout steps, where torch's per-operation overhead on 8 observations costs more
+    than the arithmetic. The same operations in the same order as ``LeanMlpPolicy.forward``
+    and the same draw from torch's generator, so the same actions, values and log-probabilities
+    to float rounding (NumPy's matrix products and ``tanh`` are not torch's kernels; tested).
+    The views share memory with the parameters; make a new one after an update that re-seats a
+    parameter's ``.data`` (TRPO's line search does).
+    """
+
+    def __init__(self, policy: LeanMlpPolicy) -> None:
+        if policy._lean_layers is None:
+            raise ValueError("_NumpyActorCritic needs LeanMlpPolicy's lean path")
+        pi_layers, vf_layers = policy._lean_layers
+        action_net, value_net = policy._lean_heads
+        self.pi = [(_array(lin.weight).T, _array(lin.bias), act is th.tanh) for lin, act in pi_layers]
+        self.vf = [(_array(lin.weight).T, _array(lin.bias), act is th.tanh) for lin, act in vf_layers]
+        self.action_head = (_array(action_net.weight).T, _array(action_net.bias))
+        self.value_head = (_array(value_net.weight).T, _array(value_net.bias))
+        self.log_std = _array(policy.log_std)
+
+    @staticmethod
+    def _hidden(x: np.ndarray, layers: list[tuple[np.ndarray, np.ndarray, bool]]) -> np.ndarray:
+        for weight_t, bias, tanh in layers:
+            x = x @ weight_t + bias
+            x = np.tanh(x) if tanh else np.maximum(x, np.float32(0.0))
+        return x
+
+    def values(self, obs: np.ndarray) -> np.ndarray:
+        """V(obs), shape ``(n, 1)``."""
+        weight_t, bias = self.value_head
+        return self._hidden(_features(obs), self.vf) @ weight_t + bias
+
+    def act(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A sampled action, V(obs) and the action's log-probability for each row of ``obs``."""
+        x = _features(obs)
+        weight_t, bias = self.action_head
+        mean = self._hidden(x, self.pi) @ weight_t + bias
+        value_t, value_b = self.value_head
+        values = self._hidden(x, self.vf) @ value_t + value_b
+        std = np.ones_like(mean) * np.exp(self.log_std)
+        noise = th.empty(mean.shape, dtype=th.float32).normal_().numpy()  # Normal.rsample's draw
+        actions = mean + noise * std
+        log_prob = (-((actions - mean) ** 2) / (2 * std**2) - np.log(std) - _LOG_SQRT_2PI).sum(axis=1)
+        return actions, values, log_prob
+
+
+def _array(param: th.Tensor) -> np.ndarray:
+    """A NumPy view of a CPU parameter's storage."""
+    return param.detach().numpy()
+
+
+def _features(obs: np.ndarray) -> np.ndarray:
+    """``obs.float().flatten(1)`` of ``LeanMlpPolicy``'s lean path."""
+    obs = np.asarray(obs, dtype=np.float32)
+    return obs.reshape(obs.shape[0], -1)
+
+
+class _LeanRollouts:
+    """``collect_rollouts`` of SB3's ``OnPolicyAlgorithm`` with the policy's forward pass in
+    NumPy (:class:`_NumpyActorCritic`) and the rollout buffer filled directly: the same steps,
+    callbacks, ``locals`` (``values`` and ``log_probs`` as CPU tensors), info buffer, time-limit
+    bootstrap and GAE. Used where it applies (``lean_rollouts=True``, :class:`LeanMlpPolicy`'s
+    lean path, a Box action space without squashing, a plain ``RolloutBuffer``, NumPy
+    observations, CPU); anything else runs SB3's own ``collect_rollouts``.
+    """
+
+    lean_rollouts: bool = True
+
+    def _numpy_actor_critic(self, rollout_buffer: Any) -> _NumpyActorCritic | None:
+        from gymnasium import spaces
+        from stable_baselines3.common.buffers import RolloutBuffer
+
+        policy = getattr(self, "policy", None)
+        ok = (
+            self.lean_rollouts
+            and isinstance(policy, LeanMlpPolicy)
+            and getattr(policy, "_lean_layers", None) is not None
+            and not policy.squash_output
+            and isinstance(self.action_space, spaces.Box)  # type: ignore[attr-defined]
+            and type(rollout_buffer) is RolloutBuffer
+            and isinstance(self._last_obs, np.ndarray)  # type: ignore[attr-defined]
+            and self.device.type == "cpu"  # type: ignore[attr-defined]
+            and not self.use_sde  # type: ignore[attr-defined]
+        )
+        return _NumpyActorCritic(policy) if ok else None  # type: ignore[arg-type]
+
+    def collect_rollouts(self, env: VecEnv, callback: Any, rollout_buffer: Any, n_rollout_steps: int) -> bool:
+        """Fill ``rollout_buffer`` with ``n_rollout_steps`` steps of every env (SB3's contract)."""
+        net = self._numpy_actor_critic(rollout_buffer)
+        if net is None:
+            return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)  # type: ignore[misc]
+        algo: Any = self
+        algo.policy.set_training_mode(False)
+        n_steps = 0
+        rollout_buffer.reset()
+        callback.on_rollout_start()
+        low, high = algo.action_space.low, algo.action_space.high
+        gamma = np.float32(algo.gamma)
+        n_envs = rollout_buffer.n_envs
+        dones = np.zeros(n_envs, dtype=bool)
+        new_obs = algo._last_obs
+        while n_steps < n_rollout_steps:
+            obs = algo._last_obs
+            actions, values_np, log_probs_np = net.act(obs)
+            values, log_probs = th.from_numpy(values_np), th.from_numpy(log_probs_np)
+            clipped_actions = np.clip(actions, low, high)
+            new_obs, rewards, dones, infos = env.step(clipped_actions)
+            algo.num_timesteps += env.num_envs
+            callback.update_locals(locals())
+            if not callback.on_step():
+                return False
+            algo._update_info_buffer(infos, dones)
+            n_steps += 1
+            for idx in np.flatnonzero(dones):  # time-limit bootstrap (SB3's GitHub issue #633)
+                info = infos[idx]
+                terminal_obs = info.get("terminal_observation")
+                if terminal_obs is not None and info.get("TimeLimit.truncated", False):
+                    rewards[idx] += gamma * net.values(np.asarray(terminal_obs)[None])[0, 0]
+            pos = rollout_buffer.pos  # RolloutBuffer.add, without its tensor round trips
+            rollout_buffer.observations[pos] = obs
+            rollout_buffer.actions[pos] = actions.reshape(n_envs, rollout_buffer.action_dim)
+            rollout_buffer.rewards[pos] = rewards
+            rollout_buffer.episode_starts[pos] = algo._last_episode_starts
+            rollout_buffer.values[pos] = values_np.ravel()
+            rollout_buffer.log_probs[pos] = log_probs_np
+            rollout_buffer.pos += 1
+            rollout_buffer.full = rollout_buffer.pos == rollout_buffer.buffer_size
+            algo._last_obs = new_obs
+            algo._last_episode_starts = dones
+        values = th.from_numpy(net.values(new_obs))
+        rollout_buffer.compute_returns_and_advantage(last_values=values, dones=dones)
+        callback.update_locals(locals())
+        callback.on_rollout_end()
+        return True
+
+
+class FastTRPO(_LeanRollouts, TRPO):
     """sb3-contrib's TRPO with subsampled Fisher-vector products (see the module docs).
 
     :param policy: as for ``TRPO``.
@@ -67,6 +212,8 @@ class FastTRPO(TRPO):
         ``fisher_subsample``-th sample of the batch; 1 uses all (sb3-contrib's update).
     :param manual_critic_grad: compute the gradients of an MLP critic by hand (see the module
         docs); ``False``: autograd, as sb3-contrib.
+    :param lean_rollouts: collect rollouts with the policy's forward pass in NumPy where the
+        policy allows it (:class:`_LeanRollouts`); ``False``: SB3's ``collect_rollouts``.
     :param kwargs: every other argument of ``sb3_contrib.TRPO``.
     """
 
@@ -76,12 +223,14 @@ class FastTRPO(TRPO):
         env: VecEnv | str,
         fisher_subsample: int = 5,
         manual_critic_grad: bool = True,
+        lean_rollouts: bool = True,
         **kwargs: Any,
     ) -> None:
         if isinstance(fisher_subsample, bool) or not isinstance(fisher_subsample, int) or fisher_subsample < 1:
             raise ValueError(f"fisher_subsample must be an int >= 1, got {fisher_subsample!r}")
         self.fisher_subsample = fisher_subsample
         self.manual_critic_grad = bool(manual_critic_grad)
+        self.lean_rollouts = bool(lean_rollouts)
         self._actor_params: list[nn.Parameter] = []
         super().__init__(policy, env, **kwargs)
 
@@ -441,7 +590,7 @@ class LeanMlpPolicy(ActorCriticPolicy):
         return values, log_prob, entropy
 
 
-class FastPPO(PPO):
+class FastPPO(_LeanRollouts, PPO):
     """SB3's ``PPO`` with a leaner update (module docs): the same epochs, minibatches, losses,
     logs and early stop, with
 
@@ -461,11 +610,16 @@ class FastPPO(PPO):
     observations take SB3's own ``train``.
 
     :param manual_grad: write the gradient by hand where the policy allows it.
+    :param lean_rollouts: collect rollouts with the policy's forward pass in NumPy where the
+        policy allows it (:class:`_LeanRollouts`); ``False``: SB3's ``collect_rollouts``.
     :param kwargs: every other argument of ``stable_baselines3.PPO``.
     """
 
-    def __init__(self, policy: Any, env: VecEnv | str, manual_grad: bool = True, **kwargs: Any) -> None:
+    def __init__(
+        self, policy: Any, env: VecEnv | str, manual_grad: bool = True, lean_rollouts: bool = True, **kwargs: Any
+    ) -> None:
         self.manual_grad = bool(manual_grad)
+        self.lean_rollouts = bool(lean_rollouts)
         super().__init__(policy, env, **kwargs)
 
     def train(self) -> None:
