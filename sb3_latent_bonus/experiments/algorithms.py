@@ -104,8 +104,7 @@ class _NumpyActorCritic:
         x = _features(obs)
         weight_t, bias = self.action_head
         mean = self._hidden(x, self.pi) @ weight_t + bias
-        value_t, value_b = self.value_head
-        values = self._hidden(x, self.vf) @ value_t + value_b
+        values = self.values(x)
         std = np.ones_like(mean) * np.exp(self.log_std)
         noise = th.empty(mean.shape, dtype=th.float32).normal_().numpy()  # Normal.rsample's draw
         actions = mean + noise * std
