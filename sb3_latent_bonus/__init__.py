@@ -20,6 +20,7 @@ from sb3_latent_bonus.bonus import BonusModel
 from sb3_latent_bonus.callbacks import (
     ActionEntropyBonusCallback,
     BonusCheckpointCallback,
+    RolloutLengthOnSuccess,
     SelfImitationCallback,
     VAERetrainCallback,
     find_bonus_models,
@@ -82,6 +83,7 @@ __all__ = [
     "ObjectPusherEnv",
     "PriorTaskDataset",
     "PusherTask",
+    "RolloutLengthOnSuccess",
     "RolloutLogger",
     "SelfImitationCallback",
     "SliceFeatures",

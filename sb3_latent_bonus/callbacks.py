@@ -1,6 +1,6 @@
 """SB3 callbacks: refit the VAE after every rollout (Algorithm 1), checkpoint the bonus, the
-action-entropy reward bonus of the paper's baselines, and self-imitation of successful
-episodes."""
+action-entropy reward bonus of the paper's baselines, self-imitation of successful episodes,
+and a rollout length that changes once episodes succeed."""
 
 from __future__ import annotations
 
@@ -432,6 +432,90 @@ class SelfImitationCallback(BaseCallback):
         mean = float(np.mean(losses))
         self.logger.record("sil/loss", mean)
         return mean
+
+
+class RolloutLengthOnSuccess(BaseCallback):
+    """Change the on-policy algorithm's rollout length (``n_steps`` per env) once episodes
+    have reached the reward: a schedule that keeps the long rollouts that found the reward and
+    then takes more, smaller updates to learn it.
+
+    On the object pusher's validation tasks, rollouts of half the length converted the runs
+    that found the reward better but found it in fewer runs (docs: "Experiments"); this
+    callback takes the long rollouts until a success and the short ones after it. Until the
+    ``n_successes``-th successful episode ends it changes nothing: a run takes the same steps
+    as without it (tested).
+
+    An episode succeeds when its extrinsic return exceeds ``reward_threshold``, read as
+    :class:`SelfImitationCallback` reads it (``info["extrinsic_reward"]`` where a bonus wrote
+    it, else the step's reward). The rollout in which that episode ends is trained on as it
+    was collected; the next one has ``n_steps`` steps per env. The algorithm's ``n_steps``
+    and its rollout buffer are resized then (the buffer is reallocated, as SB3's ``reset``
+    does), so every later rollout, update and callback sees the new length. It logs each
+    rollout's length per env (``rollout/n_steps``).
+
+    :param n_steps: rollout length per env after the switch.
+    :param n_successes: successful episodes that make the switch.
+    :param reward_threshold: an episode succeeds when its extrinsic return exceeds this.
+    """
+
+    def __init__(self, n_steps: int, n_successes: int = 1, reward_threshold: float = 0.0, verbose: int = 0) -> None:
+        super().__init__(verbose)
+        for name, value in (("n_steps", n_steps), ("n_successes", n_successes)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be an int >= 1, got {value!r}")
+        if isinstance(reward_threshold, bool) or not isinstance(reward_threshold, (int, float)):
+            raise ValueError(f"reward_threshold must be a number, got {reward_threshold!r}")
+        self.n_steps, self.n_successes = n_steps, n_successes
+        self.reward_threshold = float(reward_threshold)
+        #: successful episodes seen so far.
+        self.successes = 0
+        #: the env step at which the rollout length changed (``None``: not yet).
+        self.switched_at: int | None = None
+        self._returns = np.zeros(0)
+        self._resize_buffer = False
+
+    def _init_callback(self) -> None:
+        buffer = getattr(self.model, "rollout_buffer", None)
+        if not isinstance(self.model, OnPolicyAlgorithm) or not hasattr(buffer, "buffer_size"):
+            raise ValueError(
+                f"RolloutLengthOnSuccess needs an on-policy algorithm (PPO, A2C, TRPO), got {type(self.model).__name__}"
+            )
+        if self.n_steps * self.model.n_envs < 2 and getattr(self.model, "normalize_advantage", False):
+            raise ValueError(
+                f"n_steps={self.n_steps} with {self.model.n_envs} env(s) gives rollouts of one step, which "
+                "advantage normalisation cannot use; raise n_steps"
+            )
+        self._returns = np.zeros(self.model.n_envs)
+
+    def _on_step(self) -> bool:
+        rewards, dones, infos = self.locals.get("rewards"), self.locals.get("dones"), self.locals.get("infos")
+        if rewards is None or dones is None or infos is None:
+            raise ValueError("RolloutLengthOnSuccess needs an on-policy algorithm's collect_rollouts (PPO, A2C, TRPO)")
+        for i, info in enumerate(infos):
+            self._returns[i] += float(info.get("extrinsic_reward", rewards[i]))
+            if dones[i]:
+                self.successes += int(self._returns[i] > self.reward_threshold)
+                self._returns[i] = 0.0
+        return True
+
+    def _on_rollout_end(self) -> None:
+        model = cast(OnPolicyAlgorithm, self.model)
+        self.logger.record("rollout/n_steps", model.rollout_buffer.buffer_size)  # this rollout's
+        if self.switched_at is None and self.successes >= self.n_successes:
+            # learn() passes model.n_steps to the next collect_rollouts; this rollout's buffer is
+            # trained on first, so it is resized when the next rollout starts.
+            self.switched_at = model.num_timesteps
+            self._resize_buffer = model.n_steps != self.n_steps
+            model.n_steps = self.n_steps
+            if self.verbose:
+                print(f"RolloutLengthOnSuccess: {self.n_steps} steps per env from step {model.num_timesteps}")
+
+    def _on_rollout_start(self) -> None:
+        if self._resize_buffer:
+            buffer = self.model.rollout_buffer  # type: ignore[attr-defined]
+            buffer.buffer_size = self.n_steps
+            buffer.reset()
+            self._resize_buffer = False
 
 
 def _copy_row(batch: Any, i: int) -> Any:

@@ -1,12 +1,14 @@
 from __future__ import annotations
 
 import os
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import pytest
 from sb3_contrib import TRPO
 from stable_baselines3 import A2C, PPO
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.logger import configure
@@ -399,3 +401,114 @@ def test_the_refit_runs_on_one_blas_thread(monkeypatch: pytest.MonkeyPatch) -> N
     env = LatentEntropyBonusWrapper(CounterEnv(), beta=10.0)
     _ppo(env).learn(60, callback=VAERetrainCallback())
     assert len(seen) == 3 and all(threads and set(threads) == {1} for threads in seen)
+
+
+class _RolloutSizes(BaseCallback):
+    """Records the rollout buffer's length and the algorithm's ``n_steps`` after every rollout."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.sizes: list[tuple[int, int, int]] = []
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        buffer = self.model.rollout_buffer  # type: ignore[attr-defined]
+        assert buffer.full and buffer.pos == buffer.buffer_size  # SB3's train() reads a full buffer
+        self.sizes.append((buffer.buffer_size, self.model.n_steps, self.model.num_timesteps))  # type: ignore[attr-defined]
+
+
+def _scheduled(algo_cls: type = PPO, env: object = None, steps: int = 44, **kwargs: object) -> tuple:
+    """``algo_cls`` on 2 CounterEnvs (length 5, reward at the 3rd step) with rollouts of 10
+    steps per env and a RolloutLengthOnSuccess(**kwargs) after a size recorder."""
+    from sb3_latent_bonus import RolloutLengthOnSuccess
+
+    schedule = RolloutLengthOnSuccess(**kwargs)  # type: ignore[arg-type]
+    sizes = _RolloutSizes()
+    extra = {"batch_size": 4, "n_epochs": 1} if algo_cls is PPO else {"batch_size": 4} if algo_cls is TRPO else {}
+    venv = DummyVecEnv([CounterEnv] * 2) if env is None else env
+    model = algo_cls("MlpPolicy", venv, n_steps=10, seed=0, device="cpu", **extra)
+    model.set_logger(configure(None, []))
+    model.learn(steps, callback=[sizes, schedule])
+    return model, schedule, sizes.sizes
+
+
+@pytest.mark.parametrize("algo_cls", [PPO, A2C, TRPO])
+def test_rollout_length_changes_after_the_rollout_of_the_first_success(algo_cls: type) -> None:
+    """The first episodes end (successfully) inside the first rollout of 2 x 10 steps: it is
+    trained on at 10 steps, and every later rollout has 4."""
+    model, schedule, sizes = _scheduled(algo_cls, n_steps=4)
+    assert sizes == [(10, 10, 20), (4, 4, 28), (4, 4, 36), (4, 4, 44)]
+    assert schedule.switched_at == 20
+    assert schedule.successes == 44 // 5  # every finished episode of CounterEnv is rewarded
+    assert model.rollout_buffer.buffer_size == 4 and model.n_steps == 4
+
+
+def test_rollout_length_waits_for_n_successes() -> None:
+    # 4 episodes end in the first rollout (2 envs x 2 episodes of 5 steps), 8 by the second
+    _, schedule, sizes = _scheduled(n_steps=5, n_successes=5, steps=60)
+    assert [s[0] for s in sizes] == [10, 10, 5, 5]
+    assert schedule.switched_at == 40
+
+
+def test_rollout_length_changes_nothing_without_a_success() -> None:
+    import torch
+
+    from sb3_latent_bonus import RolloutLengthOnSuccess
+
+    never = partial(CounterEnv, rewarded_step=99)
+    model, schedule, sizes = _scheduled(env=DummyVecEnv([never] * 2), n_steps=4, steps=60)
+    assert schedule.switched_at is None and schedule.successes == 0
+    assert {s[0] for s in sizes} == {10}
+    plain = PPO("MlpPolicy", DummyVecEnv([never] * 2), n_steps=10, batch_size=4, n_epochs=1, seed=0, device="cpu")
+    plain.learn(60)
+    for (name, a), b in zip(model.policy.state_dict().items(), plain.policy.state_dict().values()):
+        assert torch.equal(a, b), name
+    assert RolloutLengthOnSuccess(n_steps=4).switched_at is None
+
+
+def test_rollout_length_counts_the_task_reward_not_the_bonus() -> None:
+    """With a latent bonus relabelling each rollout (scoring after the rollout) and the
+    action-entropy bonus on every step, an unrewarded task never switches; a rewarded one does,
+    and the bonus's relabelling reads the resized buffer."""
+    from sb3_latent_bonus import RolloutLengthOnSuccess
+
+    never = partial(CounterEnv, rewarded_step=99)
+    for env_fn, expected in ((never, {10}), (CounterEnv, {10, 4})):
+        venv = VecLatentEntropyBonus(DummyVecEnv([env_fn] * 2), beta=10.0, scoring="rollout")
+        schedule = RolloutLengthOnSuccess(n_steps=4)
+        sizes = _RolloutSizes()
+        model = PPO("MlpPolicy", venv, n_steps=10, batch_size=4, n_epochs=1, seed=0, device="cpu")
+        model.set_logger(configure(None, []))
+        model.learn(44, callback=[VAERetrainCallback(), ActionEntropyBonusCallback(beta=1.0), sizes, schedule])
+        assert {s[0] for s in sizes.sizes} == expected
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"n_steps": 0}, "n_steps must be an int >= 1"),
+        ({"n_steps": 4.0}, "n_steps must be an int >= 1"),
+        ({"n_steps": 4, "n_successes": 0}, "n_successes must be an int >= 1"),
+        ({"n_steps": 4, "reward_threshold": "0"}, "reward_threshold must be a number"),
+    ],
+)
+def test_rollout_length_refuses_bad_arguments(kwargs: dict[str, object], match: str) -> None:
+    from sb3_latent_bonus import RolloutLengthOnSuccess
+
+    with pytest.raises(ValueError, match=match):
+        RolloutLengthOnSuccess(**kwargs)  # type: ignore[arg-type]
+
+
+def test_rollout_length_needs_an_on_policy_algorithm() -> None:
+    from stable_baselines3 import SAC
+
+    from sb3_latent_bonus import RolloutLengthOnSuccess
+
+    model = SAC("MlpPolicy", DummyVecEnv([CounterEnv]), learning_starts=1, seed=0, device="cpu")
+    with pytest.raises(ValueError, match="needs an on-policy algorithm"):
+        model.learn(5, callback=RolloutLengthOnSuccess(n_steps=4))
+    ppo = PPO("MlpPolicy", DummyVecEnv([CounterEnv]), n_steps=10, batch_size=10, n_epochs=1, device="cpu")
+    with pytest.raises(ValueError, match=r"rollouts of one step.*raise n_steps"):
+        ppo.learn(10, callback=RolloutLengthOnSuccess(n_steps=1))

@@ -73,6 +73,9 @@ def test_summarise_by_hand() -> None:
         ({"method": "none", "self_imitation": [4]}, "self_imitation must be a dict"),
         ({"method": "none", "self_imitation": {"n_updates": -1}}, "n_updates must be an int >= 0"),
         ({"method": "none", "self_imitation": {"steps": 4}}, "self_imitation: .*unexpected keyword argument 'steps'"),
+        ({"method": "none", "rollout_schedule": 128}, "rollout_schedule must be a dict"),
+        ({"method": "none", "rollout_schedule": {"n_steps": 0}}, "n_steps must be an int >= 1"),
+        ({"method": "none", "rollout_schedule": {}}, "rollout_schedule: .*missing 1 required"),
     ],
 )
 def test_bad_specs(kwargs: dict, match: str) -> None:
@@ -191,6 +194,34 @@ def test_self_imitation_is_added_to_a_run_and_logged(tmp_path: Path, algo: str) 
     # a grid passes it to every run, whatever the method
     config = BenchmarkConfig(self_imitation={"n_updates": 2})
     assert config.run_spec("full", 1_000_000, 0).self_imitation == {"n_updates": 2}
+
+
+@pytest.mark.parametrize("algo", ["trpo", "ppo"])
+def test_a_rollout_schedule_is_added_to_a_run_and_logged(tmp_path: Path, algo: str) -> None:
+    from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
+    from sb3_latent_bonus.experiments.diagnose import read_progress
+
+    # delta=1 rewards every step: the first episodes (100 steps) end in the second rollout of
+    # 64 steps per env; the NumPy rollouts of FastTRPO / FastPPO then fill 32-step buffers
+    spec = RunSpec(
+        method="oracle",
+        algo=algo,
+        total_steps=512,
+        n_envs=2,
+        n_steps=64,
+        env_kwargs={"delta": 1.0},
+        algo_kwargs={"batch_size": 32},
+        rollout_schedule={"n_steps": 32},
+    )
+    result = run_one(spec, tmp_path / "r")
+    progress = read_progress(tmp_path / "r" / "progress.csv")
+    import numpy as np
+
+    np.testing.assert_array_equal(progress["rollout/n_steps"], [64, 64, 32, 32, 32, 32])
+    np.testing.assert_array_equal(progress["time/total_timesteps"], [128, 256, 320, 384, 448, 512])
+    assert result["spec"]["rollout_schedule"] == {"n_steps": 32}
+    config = BenchmarkConfig(rollout_schedule={"n_steps": 128})
+    assert config.run_spec("full", 1_000_000, 0).rollout_schedule == {"n_steps": 128}
 
 
 def test_a_run_trains_on_one_blas_thread(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -69,6 +69,9 @@ class BenchmarkConfig:
     :param self_imitation: arguments of the
         :class:`~sb3_latent_bonus.callbacks.SelfImitationCallback` every run adds (every method
         alike), or ``None`` (default) for none.
+    :param rollout_schedule: arguments of the
+        :class:`~sb3_latent_bonus.callbacks.RolloutLengthOnSuccess` every run adds (every
+        method alike), e.g. ``{"n_steps": 128}``, or ``None`` (default) for none.
     """
 
     algo: str = "trpo"
@@ -89,6 +92,7 @@ class BenchmarkConfig:
     bonus_kwargs: dict[str, Any] = field(default_factory=dict)
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     self_imitation: dict[str, Any] | None = None
+    rollout_schedule: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if self.task_set not in TASK_SETS:
@@ -121,6 +125,7 @@ class BenchmarkConfig:
             bonus_kwargs=dict(self.bonus_kwargs) if method in BONUS_METHODS else {},
             env_kwargs=dict(self.env_kwargs),
             self_imitation=None if self.self_imitation is None else dict(self.self_imitation),
+            rollout_schedule=None if self.rollout_schedule is None else dict(self.rollout_schedule),
         )
 
     @classmethod

@@ -83,6 +83,10 @@ class RunSpec:
     :param self_imitation: arguments of a
         :class:`~sb3_latent_bonus.callbacks.SelfImitationCallback` that the run adds (every
         method alike; ``{}`` for its defaults), or ``None`` (default) for none.
+    :param rollout_schedule: arguments of a
+        :class:`~sb3_latent_bonus.callbacks.RolloutLengthOnSuccess` that the run adds (every
+        method alike), e.g. ``{"n_steps": 128}``: rollouts of ``n_steps`` from the first
+        successful episode on; ``None`` (default): the rollout length stays ``n_steps``.
     """
 
     method: str
@@ -102,18 +106,22 @@ class RunSpec:
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
     bonus_kwargs: dict[str, Any] = field(default_factory=dict)
     self_imitation: dict[str, Any] | None = None
+    rollout_schedule: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
-        method = get_method(self.method)
-        if self.self_imitation is not None:
-            from sb3_latent_bonus.callbacks import SelfImitationCallback
+        from sb3_latent_bonus.callbacks import RolloutLengthOnSuccess, SelfImitationCallback
 
-            if not isinstance(self.self_imitation, dict):
-                raise ValueError(f"self_imitation must be a dict of arguments or None, got {self.self_imitation!r}")
+        method = get_method(self.method)
+        for name, cls in (("self_imitation", SelfImitationCallback), ("rollout_schedule", RolloutLengthOnSuccess)):
+            arguments = getattr(self, name)
+            if arguments is None:
+                continue
+            if not isinstance(arguments, dict):
+                raise ValueError(f"{name} must be a dict of arguments or None, got {arguments!r}")
             try:
-                SelfImitationCallback(**self.self_imitation)  # its own checks name the argument
+                cls(**arguments)  # its own checks name the argument
             except TypeError as exc:
-                raise ValueError(f"self_imitation: {exc}") from exc
+                raise ValueError(f"{name}: {exc}") from exc
         if self.bonus_kwargs and not method.state_bonus:
             raise ValueError(f"bonus_kwargs are for the state-bonus methods; method {self.method!r} has no state bonus")
         if self.algo not in ALGOS:
@@ -305,6 +313,10 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
         from sb3_latent_bonus.callbacks import SelfImitationCallback
 
         callbacks.append(SelfImitationCallback(**spec.self_imitation))
+    if spec.rollout_schedule is not None:
+        from sb3_latent_bonus.callbacks import RolloutLengthOnSuccess
+
+        callbacks.append(RolloutLengthOnSuccess(**spec.rollout_schedule))
     with single_blas_thread():
         model.learn(spec.total_steps, callback=callbacks)
     model.save(out / "model.zip")
