@@ -238,3 +238,25 @@ def test_env_kwargs_reach_every_run_and_the_prior_collection(tmp_path: Path, mon
     assert seen["env_kwargs"] == {"reward_type": "binary"}
     with pytest.raises(ValueError, match="env_kwargs must not set task_id"):
         replace(TINY, env_kwargs={"task_id": 3})
+
+
+def test_the_table_names_the_self_imitation_and_the_rollout_schedule() -> None:
+    from dataclasses import asdict
+
+    plain = BenchmarkConfig(methods=["latent"], n_new=1, seeds=1, total_steps=100)
+    results = [_fake("latent", 0, 0.5, 10)]
+    header = markdown_table(aggregate(results, plain)).splitlines()[0]
+    assert "(8 envs x 256 steps);" in header
+    for config, text in (
+        (
+            replace(plain, self_imitation={}, rollout_schedule={"n_steps": 128}),
+            "(8 envs x 256 steps, 128 steps after the first success, self-imitation of 4 steps per update);",
+        ),
+        (
+            replace(plain, self_imitation={"n_updates": 64}, rollout_schedule={"n_steps": 64, "n_successes": 3}),
+            "(8 envs x 256 steps, 64 steps after 3 successes, self-imitation of 64 steps per update);",
+        ),
+    ):
+        summary = aggregate(results, config)
+        assert summary["config"] == asdict(config)
+        assert text in markdown_table(summary).splitlines()[0]

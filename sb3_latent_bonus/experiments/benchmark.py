@@ -402,6 +402,16 @@ def markdown_table(summary: dict[str, Any]) -> str:
     tasks = summary.get("tasks_done", c["n_new"])
     partial = f" (partial: {tasks} of {c['n_new']} tasks complete)" if tasks < c["n_new"] else ""
     vec = f"{c.get('n_envs', 8)} envs x {c.get('n_steps', 256)} steps"
+    if c.get("rollout_schedule") is not None:
+        from sb3_latent_bonus.callbacks import RolloutLengthOnSuccess
+
+        schedule = RolloutLengthOnSuccess(**c["rollout_schedule"])
+        after = "the first success" if schedule.n_successes == 1 else f"{schedule.n_successes} successes"
+        vec += f", {schedule.n_steps} steps after {after}"
+    if c.get("self_imitation") is not None:
+        from sb3_latent_bonus.callbacks import SelfImitationCallback
+
+        vec += f", self-imitation of {SelfImitationCallback(**c['self_imitation']).n_updates} steps per update"
     lines = [
         f"{c['algo'].upper()}, {_grid_text(tasks, c['seeds'], c.get('task_set', 'new'))}, "
         f"{c['total_steps']:,} steps per run ({vec}){partial}; "
