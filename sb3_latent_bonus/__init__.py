@@ -20,6 +20,7 @@ from sb3_latent_bonus.bonus import BonusModel
 from sb3_latent_bonus.callbacks import (
     ActionEntropyBonusCallback,
     BonusCheckpointCallback,
+    MaxActionStd,
     RolloutLengthOnSuccess,
     SelfImitationCallback,
     VAERetrainCallback,
@@ -79,6 +80,7 @@ __all__ = [
     "InversePowerBeta",
     "LatentEntropyBonusWrapper",
     "LinearBeta",
+    "MaxActionStd",
     "MultiHeadRewardNet",
     "ObjectPusherEnv",
     "PriorTaskDataset",

@@ -1,6 +1,6 @@
 """SB3 callbacks: refit the VAE after every rollout (Algorithm 1), checkpoint the bonus, the
 action-entropy reward bonus of the paper's baselines, self-imitation of successful episodes,
-and a rollout length that changes once episodes succeed."""
+a rollout length that changes once episodes succeed, and a cap on the action std."""
 
 from __future__ import annotations
 
@@ -434,7 +434,47 @@ class SelfImitationCallback(BaseCallback):
         return mean
 
 
-class RolloutLengthOnSuccess(BaseCallback):
+class _SuccessCounter(BaseCallback):
+    """Counts the training episodes whose extrinsic return exceeds ``reward_threshold`` (read
+    as :class:`SelfImitationCallback` reads it: ``info["extrinsic_reward"]`` where a bonus wrote
+    it, else the step's reward) in :attr:`successes`."""
+
+    def __init__(self, reward_threshold: float = 0.0, verbose: int = 0) -> None:
+        super().__init__(verbose)
+        if isinstance(reward_threshold, bool) or not isinstance(reward_threshold, (int, float)):
+            raise ValueError(f"reward_threshold must be a number, got {reward_threshold!r}")
+        self.reward_threshold = float(reward_threshold)
+        #: successful episodes seen so far.
+        self.successes = 0
+        self._returns = np.zeros(0)
+
+    def _init_callback(self) -> None:
+        buffer = getattr(self.model, "rollout_buffer", None)
+        if not isinstance(self.model, OnPolicyAlgorithm) or not hasattr(buffer, "buffer_size"):
+            raise ValueError(
+                f"{type(self).__name__} needs an on-policy algorithm (PPO, A2C, TRPO), got {type(self.model).__name__}"
+            )
+        self._returns = np.zeros(self.model.n_envs)
+
+    def _on_step(self) -> bool:
+        rewards, dones, infos = self.locals.get("rewards"), self.locals.get("dones"), self.locals.get("infos")
+        if rewards is None or dones is None or infos is None:
+            raise ValueError(f"{type(self).__name__} needs an on-policy algorithm's collect_rollouts (PPO, A2C, TRPO)")
+        for i, info in enumerate(infos):
+            self._returns[i] += float(info.get("extrinsic_reward", rewards[i]))
+            if dones[i]:
+                self.successes += int(self._returns[i] > self.reward_threshold)
+                self._returns[i] = 0.0
+        return True
+
+
+def _positive_int(name: str, value: object, low: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ValueError(f"{name} must be an int >= {low}, got {value!r}")
+    return value
+
+
+class RolloutLengthOnSuccess(_SuccessCounter):
     """Change the on-policy algorithm's rollout length (``n_steps`` per env) once episodes
     have reached the reward: a schedule that keeps the long rollouts that found the reward and
     then takes more, smaller updates to learn it.
@@ -459,44 +499,20 @@ class RolloutLengthOnSuccess(BaseCallback):
     """
 
     def __init__(self, n_steps: int, n_successes: int = 1, reward_threshold: float = 0.0, verbose: int = 0) -> None:
-        super().__init__(verbose)
-        for name, value in (("n_steps", n_steps), ("n_successes", n_successes)):
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"{name} must be an int >= 1, got {value!r}")
-        if isinstance(reward_threshold, bool) or not isinstance(reward_threshold, (int, float)):
-            raise ValueError(f"reward_threshold must be a number, got {reward_threshold!r}")
-        self.n_steps, self.n_successes = n_steps, n_successes
-        self.reward_threshold = float(reward_threshold)
-        #: successful episodes seen so far.
-        self.successes = 0
+        self.n_steps = _positive_int("n_steps", n_steps)
+        self.n_successes = _positive_int("n_successes", n_successes)
+        super().__init__(reward_threshold, verbose)
         #: the env step at which the rollout length changed (``None``: not yet).
         self.switched_at: int | None = None
-        self._returns = np.zeros(0)
         self._resize_buffer = False
 
     def _init_callback(self) -> None:
-        buffer = getattr(self.model, "rollout_buffer", None)
-        if not isinstance(self.model, OnPolicyAlgorithm) or not hasattr(buffer, "buffer_size"):
-            raise ValueError(
-                f"RolloutLengthOnSuccess needs an on-policy algorithm (PPO, A2C, TRPO), got {type(self.model).__name__}"
-            )
+        super()._init_callback()
         if self.n_steps * self.model.n_envs < 2 and getattr(self.model, "normalize_advantage", False):
             raise ValueError(
                 f"n_steps={self.n_steps} with {self.model.n_envs} env(s) gives rollouts of one step, which "
                 "advantage normalisation cannot use; raise n_steps"
             )
-        self._returns = np.zeros(self.model.n_envs)
-
-    def _on_step(self) -> bool:
-        rewards, dones, infos = self.locals.get("rewards"), self.locals.get("dones"), self.locals.get("infos")
-        if rewards is None or dones is None or infos is None:
-            raise ValueError("RolloutLengthOnSuccess needs an on-policy algorithm's collect_rollouts (PPO, A2C, TRPO)")
-        for i, info in enumerate(infos):
-            self._returns[i] += float(info.get("extrinsic_reward", rewards[i]))
-            if dones[i]:
-                self.successes += int(self._returns[i] > self.reward_threshold)
-                self._returns[i] = 0.0
-        return True
 
     def _on_rollout_end(self) -> None:
         model = cast(OnPolicyAlgorithm, self.model)
@@ -516,6 +532,64 @@ class RolloutLengthOnSuccess(BaseCallback):
             buffer.buffer_size = self.n_steps
             buffer.reset()
             self._resize_buffer = False
+
+
+class MaxActionStd(_SuccessCounter):
+    """Keep a Gaussian policy's action std at most ``max_std``, from the start or once episodes
+    have reached the reward.
+
+    On the object pusher, runs whose policy had found the reward but whose action std then grew
+    (to 1.3-3.8 on a [-1, 1] action box, where almost every action is clipped to a corner) never
+    learnt to repeat it, while every run that did kept its std under 0.5 (docs: "Experiments").
+    Before every rollout this callback clamps the policy's state-independent ``log_std`` in
+    place to at most ``log(max_std)``, once ``n_successes`` successful episodes have ended (0:
+    from the first rollout on). The clamp is a projection after the algorithm's update: the
+    update itself (TRPO's KL-constrained step, PPO's epochs) is unchanged. With
+    ``n_successes >= 1`` it changes nothing until that many episodes have succeeded. It logs
+    the mean action std after the clamp (``train/std_capped``) and whether it is on
+    (``train/std_cap_on``).
+
+    An episode succeeds as for :class:`RolloutLengthOnSuccess`. Needs a policy with a
+    state-independent Gaussian ``log_std`` (SB3's ``ActorCriticPolicy`` on a ``Box`` action
+    space without gSDE).
+
+    :param max_std: the largest action std.
+    :param n_successes: successful episodes before the cap applies (0: always).
+    :param reward_threshold: an episode succeeds when its extrinsic return exceeds this.
+    """
+
+    def __init__(self, max_std: float, n_successes: int = 0, reward_threshold: float = 0.0, verbose: int = 0) -> None:
+        if isinstance(max_std, bool) or not isinstance(max_std, (int, float)) or not max_std > 0:
+            raise ValueError(f"max_std must be a number > 0, got {max_std!r}")
+        self.max_std = float(max_std)
+        self.n_successes = _positive_int("n_successes", n_successes, low=0)
+        super().__init__(reward_threshold, verbose)
+        #: the env step from which the cap applies (``None``: not yet).
+        self.on_from: int | None = None
+
+    def _init_callback(self) -> None:
+        from stable_baselines3.common.distributions import DiagGaussianDistribution
+
+        super()._init_callback()
+        policy = self.model.policy
+        log_std = getattr(policy, "log_std", None)
+        if not isinstance(getattr(policy, "action_dist", None), DiagGaussianDistribution) or not isinstance(
+            log_std, torch.nn.Parameter
+        ):
+            raise ValueError(
+                f"MaxActionStd needs a Gaussian policy with a state-independent log_std (a Box action space, "
+                f"use_sde=False); {type(policy).__name__} over {self.model.action_space} has none"
+            )
+
+    def _on_rollout_start(self) -> None:
+        if self.on_from is None and self.successes >= self.n_successes:
+            self.on_from = self.model.num_timesteps
+        log_std = cast(torch.nn.Parameter, self.model.policy.log_std)
+        if self.on_from is not None:
+            with torch.no_grad():
+                log_std.clamp_(max=float(np.log(self.max_std)))  # in place: NumPy views of it stay valid
+        self.logger.record("train/std_capped", float(log_std.detach().exp().mean()))
+        self.logger.record("train/std_cap_on", float(self.on_from is not None))
 
 
 def _copy_row(batch: Any, i: int) -> Any:

@@ -256,6 +256,11 @@ def test_the_table_names_the_self_imitation_and_the_rollout_schedule() -> None:
             replace(plain, self_imitation={"n_updates": 64}, rollout_schedule={"n_steps": 64, "n_successes": 3}),
             "(8 envs x 256 steps, 64 steps after 3 successes, self-imitation of 64 steps per update);",
         ),
+        (
+            replace(plain, action_std_cap={"max_std": 1.0, "n_successes": 1}),
+            "(8 envs x 256 steps, action std at most 1 after the first success);",
+        ),
+        (replace(plain, action_std_cap={"max_std": 0.5}), "(8 envs x 256 steps, action std at most 0.5);"),
     ):
         summary = aggregate(results, config)
         assert summary["config"] == asdict(config)

@@ -512,3 +512,113 @@ def test_rollout_length_needs_an_on_policy_algorithm() -> None:
     ppo = PPO("MlpPolicy", DummyVecEnv([CounterEnv]), n_steps=10, batch_size=10, n_epochs=1, device="cpu")
     with pytest.raises(ValueError, match=r"rollouts of one step.*raise n_steps"):
         ppo.learn(10, callback=RolloutLengthOnSuccess(n_steps=1))
+
+
+class _RolloutStd(BaseCallback):
+    """After every rollout: the policy's action std, and the largest gap between the buffer's
+    log-probabilities and the policy's own for the buffer's actions (0: the rollout was drawn
+    with the std the policy has now)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.stds: list[float] = []
+        self.gaps: list[float] = []
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        import torch
+
+        buffer, policy = self.model.rollout_buffer, self.model.policy  # type: ignore[attr-defined]
+        obs = torch.as_tensor(buffer.observations.reshape(-1, *buffer.obs_shape))
+        actions = torch.as_tensor(buffer.actions.reshape(-1, buffer.action_dim))
+        with torch.no_grad():
+            log_probs = policy.get_distribution(obs).log_prob(actions).numpy()
+        self.gaps.append(float(np.abs(log_probs - buffer.log_probs.reshape(-1)).max()))
+        self.stds.append(float(policy.log_std.exp().mean()))
+
+
+@pytest.mark.parametrize("algo", ["ppo", "fast_trpo"])
+def test_max_action_std_caps_the_std_each_rollout_is_drawn_with(algo: str) -> None:
+    """log_std_init=1 (std 2.7) capped at 0.3 from the start: every rollout, the NumPy
+    rollouts of FastTRPO included, is drawn with a std of at most 0.3."""
+    from sb3_latent_bonus import MaxActionStd
+    from sb3_latent_bonus.experiments.algorithms import FastTRPO, LeanMlpPolicy
+
+    venv = DummyVecEnv([CounterEnv] * 2)
+    kwargs = {"n_steps": 10, "seed": 0, "device": "cpu", "policy_kwargs": {"log_std_init": 1.0}}
+    if algo == "ppo":
+        model = PPO("MlpPolicy", venv, batch_size=4, n_epochs=1, **kwargs)  # type: ignore[arg-type]
+    else:
+        model = FastTRPO(LeanMlpPolicy, venv, batch_size=4, **kwargs)
+    cap, seen = MaxActionStd(max_std=0.3), _RolloutStd()
+    model.set_logger(configure(None, []))
+    model.learn(60, callback=[cap, seen])
+    assert seen.stds[0] == pytest.approx(0.3) and max(seen.stds) <= 0.3 * (1 + 1e-6)  # an update may lower it
+    assert max(seen.gaps) < 1e-4
+    assert cap.on_from == 0
+
+
+def test_max_action_std_after_a_success_waits_for_it() -> None:
+    import torch
+
+    from sb3_latent_bonus import MaxActionStd
+
+    def learn(env_fn: object, cap: MaxActionStd | None) -> tuple[PPO, _RolloutStd]:
+        venv = DummyVecEnv([env_fn] * 2)  # type: ignore[list-item]
+        model = PPO(
+            "MlpPolicy",
+            venv,
+            n_steps=10,
+            batch_size=4,
+            n_epochs=1,
+            seed=0,
+            device="cpu",
+            policy_kwargs={"log_std_init": 1.0},
+        )
+        seen = _RolloutStd()
+        model.learn(60, callback=[seen] if cap is None else [cap, seen])
+        return model, seen
+
+    # episodes succeed in the first rollout: the cap applies from the second on
+    cap = MaxActionStd(max_std=0.3, n_successes=1)
+    _, seen = learn(CounterEnv, cap)
+    assert cap.on_from == 20 and seen.stds[0] > 2.0 and max(seen.stds[1:]) <= 0.3 * (1 + 1e-6)
+    # without a success it changes nothing
+    never = partial(CounterEnv, rewarded_step=99)
+    cap = MaxActionStd(max_std=0.3, n_successes=1)
+    capped, _ = learn(never, cap)
+    plain, _ = learn(never, None)
+    assert cap.on_from is None and cap.successes == 0
+    for (name, a), b in zip(capped.policy.state_dict().items(), plain.policy.state_dict().values()):
+        assert torch.equal(a, b), name
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"max_std": 0}, "max_std must be a number > 0"),
+        ({"max_std": "1"}, "max_std must be a number > 0"),
+        ({"max_std": 1.0, "n_successes": -1}, "n_successes must be an int >= 0"),
+        ({"max_std": 1.0, "reward_threshold": None}, "reward_threshold must be a number"),
+    ],
+)
+def test_max_action_std_refuses_bad_arguments(kwargs: dict[str, object], match: str) -> None:
+    from sb3_latent_bonus import MaxActionStd
+
+    with pytest.raises(ValueError, match=match):
+        MaxActionStd(**kwargs)  # type: ignore[arg-type]
+
+
+def test_max_action_std_needs_a_state_independent_gaussian_policy() -> None:
+    import gymnasium as gym
+
+    from sb3_latent_bonus import MaxActionStd
+
+    discrete = PPO("MlpPolicy", gym.make("CartPole-v1"), n_steps=16, batch_size=16, device="cpu")
+    with pytest.raises(ValueError, match="needs a Gaussian policy with a state-independent log_std"):
+        discrete.learn(16, callback=MaxActionStd(max_std=1.0))
+    sde = PPO("MlpPolicy", DummyVecEnv([CounterEnv]), n_steps=16, batch_size=16, use_sde=True, device="cpu")
+    with pytest.raises(ValueError, match="use_sde=False"):
+        sde.learn(16, callback=MaxActionStd(max_std=1.0))

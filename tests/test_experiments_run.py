@@ -76,6 +76,8 @@ def test_summarise_by_hand() -> None:
         ({"method": "none", "rollout_schedule": 128}, "rollout_schedule must be a dict"),
         ({"method": "none", "rollout_schedule": {"n_steps": 0}}, "n_steps must be an int >= 1"),
         ({"method": "none", "rollout_schedule": {}}, "rollout_schedule: .*missing 1 required"),
+        ({"method": "none", "action_std_cap": {"max_std": -1}}, "max_std must be a number > 0"),
+        ({"method": "none", "action_std_cap": {"std": 1}}, "action_std_cap: .*unexpected keyword argument 'std'"),
     ],
 )
 def test_bad_specs(kwargs: dict, match: str) -> None:
@@ -222,6 +224,29 @@ def test_a_rollout_schedule_is_added_to_a_run_and_logged(tmp_path: Path, algo: s
     assert result["spec"]["rollout_schedule"] == {"n_steps": 32}
     config = BenchmarkConfig(rollout_schedule={"n_steps": 128})
     assert config.run_spec("full", 1_000_000, 0).rollout_schedule == {"n_steps": 128}
+
+
+def test_an_action_std_cap_is_added_to_a_run_and_logged(tmp_path: Path) -> None:
+    from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
+    from sb3_latent_bonus.experiments.diagnose import read_progress
+
+    spec = RunSpec(
+        method="none",
+        total_steps=512,
+        n_envs=2,
+        n_steps=64,
+        algo_kwargs={"batch_size": 32, "policy_kwargs": {"log_std_init": 1.0}},
+        action_std_cap={"max_std": 0.5},
+    )
+    run_one(spec, tmp_path / "r")
+    progress = read_progress(tmp_path / "r" / "progress.csv")
+    import numpy as np
+
+    assert progress["train/std_capped"][0] == pytest.approx(0.5)
+    assert np.all(progress["train/std_capped"] <= 0.5 * (1 + 1e-6))
+    np.testing.assert_array_equal(progress["train/std_cap_on"], [1, 1, 1, 1])
+    config = BenchmarkConfig(action_std_cap={"max_std": 1.0, "n_successes": 1})
+    assert config.run_spec("none", 1_000_000, 0).action_std_cap == {"max_std": 1.0, "n_successes": 1}
 
 
 def test_a_run_trains_on_one_blas_thread(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

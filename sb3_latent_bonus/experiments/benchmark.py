@@ -72,6 +72,9 @@ class BenchmarkConfig:
     :param rollout_schedule: arguments of the
         :class:`~sb3_latent_bonus.callbacks.RolloutLengthOnSuccess` every run adds (every
         method alike), e.g. ``{"n_steps": 128}``, or ``None`` (default) for none.
+    :param action_std_cap: arguments of the :class:`~sb3_latent_bonus.callbacks.MaxActionStd`
+        every run adds (every method alike), e.g. ``{"max_std": 1.0, "n_successes": 1}``, or
+        ``None`` (default) for none.
     """
 
     algo: str = "trpo"
@@ -93,6 +96,7 @@ class BenchmarkConfig:
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     self_imitation: dict[str, Any] | None = None
     rollout_schedule: dict[str, Any] | None = None
+    action_std_cap: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if self.task_set not in TASK_SETS:
@@ -126,6 +130,7 @@ class BenchmarkConfig:
             env_kwargs=dict(self.env_kwargs),
             self_imitation=None if self.self_imitation is None else dict(self.self_imitation),
             rollout_schedule=None if self.rollout_schedule is None else dict(self.rollout_schedule),
+            action_std_cap=None if self.action_std_cap is None else dict(self.action_std_cap),
         )
 
     @classmethod
@@ -412,6 +417,12 @@ def markdown_table(summary: dict[str, Any]) -> str:
         from sb3_latent_bonus.callbacks import SelfImitationCallback
 
         vec += f", self-imitation of {SelfImitationCallback(**c['self_imitation']).n_updates} steps per update"
+    if c.get("action_std_cap") is not None:
+        from sb3_latent_bonus.callbacks import MaxActionStd
+
+        cap = MaxActionStd(**c["action_std_cap"])
+        after = {0: "", 1: " after the first success"}.get(cap.n_successes, f" after {cap.n_successes} successes")
+        vec += f", action std at most {cap.max_std:g}{after}"
     lines = [
         f"{c['algo'].upper()}, {_grid_text(tasks, c['seeds'], c.get('task_set', 'new'))}, "
         f"{c['total_steps']:,} steps per run ({vec}){partial}; "

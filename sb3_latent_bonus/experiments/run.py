@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from sb3_latent_bonus.callbacks import MaxActionStd, RolloutLengthOnSuccess, SelfImitationCallback
 from sb3_latent_bonus.envs.tasks import NEW_TASK_ID_OFFSET
 from sb3_latent_bonus.experiments.methods import METHODS as METHOD_TABLE
 from sb3_latent_bonus.experiments.methods import get_method
@@ -53,6 +54,12 @@ FAST_SETTINGS: dict[str, dict[str, Any]] = {
 ALGOS = tuple(ALGO_DEFAULTS)
 VEC_ENVS = ("pusher", "dummy")
 RESULTS_FILE = "results.json"
+#: the :class:`RunSpec` fields that add a callback to the run (every method alike), with its class.
+_CALLBACK_SETTINGS: dict[str, type[BaseCallback]] = {
+    "self_imitation": SelfImitationCallback,
+    "rollout_schedule": RolloutLengthOnSuccess,
+    "action_std_cap": MaxActionStd,
+}
 
 
 @dataclass
@@ -87,6 +94,9 @@ class RunSpec:
         :class:`~sb3_latent_bonus.callbacks.RolloutLengthOnSuccess` that the run adds (every
         method alike), e.g. ``{"n_steps": 128}``: rollouts of ``n_steps`` from the first
         successful episode on; ``None`` (default): the rollout length stays ``n_steps``.
+    :param action_std_cap: arguments of a :class:`~sb3_latent_bonus.callbacks.MaxActionStd`
+        that the run adds (every method alike), e.g. ``{"max_std": 1.0, "n_successes": 1}``;
+        ``None`` (default): no cap.
     """
 
     method: str
@@ -107,12 +117,11 @@ class RunSpec:
     bonus_kwargs: dict[str, Any] = field(default_factory=dict)
     self_imitation: dict[str, Any] | None = None
     rollout_schedule: dict[str, Any] | None = None
+    action_std_cap: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
-        from sb3_latent_bonus.callbacks import RolloutLengthOnSuccess, SelfImitationCallback
-
         method = get_method(self.method)
-        for name, cls in (("self_imitation", SelfImitationCallback), ("rollout_schedule", RolloutLengthOnSuccess)):
+        for name, cls in _CALLBACK_SETTINGS.items():
             arguments = getattr(self, name)
             if arguments is None:
                 continue
@@ -309,14 +318,10 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
         logger = Logger(str(out), [*logger.output_formats, make_output_format("tensorboard", str(out / "tb"))])
     model.set_logger(logger)
     callbacks = [recorder, *setup.callbacks]
-    if spec.self_imitation is not None:
-        from sb3_latent_bonus.callbacks import SelfImitationCallback
-
-        callbacks.append(SelfImitationCallback(**spec.self_imitation))
-    if spec.rollout_schedule is not None:
-        from sb3_latent_bonus.callbacks import RolloutLengthOnSuccess
-
-        callbacks.append(RolloutLengthOnSuccess(**spec.rollout_schedule))
+    for name, cls in _CALLBACK_SETTINGS.items():  # self-imitation first: the std cap clamps after it
+        arguments = getattr(spec, name)
+        if arguments is not None:
+            callbacks.append(cls(**arguments))
     with single_blas_thread():
         model.learn(spec.total_steps, callback=callbacks)
     model.save(out / "model.zip")
