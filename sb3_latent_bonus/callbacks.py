@@ -540,7 +540,8 @@ class MaxActionStd(_SuccessCounter):
 
     On the object pusher, runs whose policy had found the reward but whose action std then grew
     (to 1.3-3.8 on a [-1, 1] action box, where almost every action is clipped to a corner) never
-    learnt to repeat it, while every run that did kept its std under 0.5 (docs: "Experiments").
+    learnt to repeat it, while 9 of the 10 that did ended with a std of at most 0.5; capping it at 0.5
+    after the first success helped the oracle bonus and cost the latent one (docs: "Experiments").
     Before every rollout this callback clamps the policy's state-independent ``log_std`` in
     place to at most ``log(max_std)``, once ``n_successes`` successful episodes have ended (0:
     from the first rollout on). The clamp is a projection after the algorithm's update: the
