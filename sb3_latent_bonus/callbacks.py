@@ -259,6 +259,13 @@ class ActionEntropyBonusCallback(BaseCallback):
             self.logger.record(key, value)
 
 
+def _positive_int(name: str, value: object, low: int = 1) -> int:
+    """``value`` if it is an int (not a bool) >= ``low``, else a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ValueError(f"{name} must be an int >= {low}, got {value!r}")
+    return value
+
+
 class SelfImitationCallback(BaseCallback):
     """Self-imitation of the successful episodes: after every update of the algorithm, a few
     gradient steps that raise the policy's log-likelihood of the actions it took in episodes
@@ -308,13 +315,9 @@ class SelfImitationCallback(BaseCallback):
         verbose: int = 0,
     ) -> None:
         super().__init__(verbose)
-        for name, value, low in (
-            ("n_updates", n_updates, 0),
-            ("batch_size", batch_size, 1),
-            ("buffer_size", buffer_size, 1),
-        ):
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ValueError(f"{name} must be an int >= {low}, got {value!r}")
+        _positive_int("n_updates", n_updates, low=0)
+        _positive_int("batch_size", batch_size)
+        _positive_int("buffer_size", buffer_size)
         for name, number in (("learning_rate", learning_rate), ("max_nlogp", max_nlogp)):
             if isinstance(number, bool) or not isinstance(number, (int, float)) or not number > 0:
                 raise ValueError(f"{name} must be a number > 0, got {number!r}")
@@ -466,12 +469,6 @@ class _SuccessCounter(BaseCallback):
                 self.successes += int(self._returns[i] > self.reward_threshold)
                 self._returns[i] = 0.0
         return True
-
-
-def _positive_int(name: str, value: object, low: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise ValueError(f"{name} must be an int >= {low}, got {value!r}")
-    return value
 
 
 class RolloutLengthOnSuccess(_SuccessCounter):

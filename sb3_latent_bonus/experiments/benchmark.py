@@ -401,6 +401,11 @@ def _grid_text(tasks: int, seeds: int, task_set: str = "new") -> str:
     return f"{tasks} {task_set} task{'s' * (tasks != 1)} x {seeds} seed{'s' * (seeds != 1)}"
 
 
+def _after_successes(n: int) -> str:
+    """``""`` (0), ``" after the first success"`` (1) or ``" after N successes"``."""
+    return "" if n == 0 else " after the first success" if n == 1 else f" after {n} successes"
+
+
 def markdown_table(summary: dict[str, Any]) -> str:
     """The aggregate as a markdown table."""
     c = summary["config"]
@@ -411,8 +416,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
         from sb3_latent_bonus.callbacks import RolloutLengthOnSuccess
 
         schedule = RolloutLengthOnSuccess(**c["rollout_schedule"])
-        after = "the first success" if schedule.n_successes == 1 else f"{schedule.n_successes} successes"
-        vec += f", {schedule.n_steps} steps after {after}"
+        vec += f", {schedule.n_steps} steps{_after_successes(schedule.n_successes)}"
     if c.get("self_imitation") is not None:
         from sb3_latent_bonus.callbacks import SelfImitationCallback
 
@@ -421,8 +425,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
         from sb3_latent_bonus.callbacks import MaxActionStd
 
         cap = MaxActionStd(**c["action_std_cap"])
-        after = {0: "", 1: " after the first success"}.get(cap.n_successes, f" after {cap.n_successes} successes")
-        vec += f", action std at most {cap.max_std:g}{after}"
+        vec += f", action std at most {cap.max_std:g}{_after_successes(cap.n_successes)}"
     lines = [
         f"{c['algo'].upper()}, {_grid_text(tasks, c['seeds'], c.get('task_set', 'new'))}, "
         f"{c['total_steps']:,} steps per run ({vec}){partial}; "
