@@ -291,10 +291,21 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
     return 0
 
 
+def _print_exploration(result: dict[str, Any], prefix: str = "") -> None:
+    for m, st in result["methods"].items():
+        print(
+            f"{prefix}{m:7s} object moved in {st['object_moved_fraction']:6.1%} of episodes "
+            f"(mean over {st['n_policies']} policies; {st['policies_moving_object']} moved it in at least half), "
+            f"mean displacement {st['mean_object_displacement']:.3f}, pusher path {st['mean_pusher_path_length']:.2f}"
+        )
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     """The whole method at small scale: prior tasks -> encoder -> ours vs oracle vs full state,
     then the paper's Appendix C with that encoder: where a bonus over z, over o_0 and over the
-    full state take the pusher and the object when the bonus is the only reward."""
+    full state take the pusher and the object when the bonus is the only reward (on the grid's
+    new tasks, several seeds each)."""
+    from sb3_latent_bonus.experiments.benchmark import PRESETS
     from sb3_latent_bonus.experiments.exploration import run_exploration
 
     args.preset, args.config, args.backend, args.address = "quick", None, "process", None
@@ -302,18 +313,22 @@ def cmd_demo(args: argparse.Namespace) -> int:
     code = cmd_benchmark(args)
     if code != 0:
         return code
-    task = task_split(0, 1).new[0]
+    tasks = task_split(0, PRESETS["quick"].n_new).new
     print(
-        f"[explore] pure exploration on task {task}: a bonus over z, o_0 and the full state, {args.explore_steps} steps"
+        f"[explore] pure exploration on tasks {', '.join(map(str, tasks))} x {args.explore_seeds} seeds: "
+        f"a bonus over z, o_0 and the full state, {args.explore_steps} steps per policy"
     )
     out = Path(args.out) / "explore"
     result = run_exploration(
-        out, task, args.explore_steps, encoder=str(Path(args.out) / "encoder.pt"), episodes=args.explore_episodes
+        out,
+        tasks,
+        args.explore_steps,
+        encoder=str(Path(args.out) / "encoder.pt"),
+        episodes=args.explore_episodes,
+        seeds=args.explore_seeds,
+        n_jobs=args.jobs,
     )
-    for m, st in result["methods"].items():
-        print(
-            f"[explore] {m:7s} object moved in {st['object_moved_fraction']:6.1%} of {args.explore_episodes} episodes"
-        )
+    _print_exploration(result, prefix="[explore] ")
     print(f"figure: {result['figure']}")
     print(f"demo finished in {time.perf_counter() - t0:.0f} s")
     return 0
@@ -326,15 +341,19 @@ def cmd_explore(args: argparse.Namespace) -> int:
 
     if args.encoder and not Path(args.encoder).is_file():
         raise CLIError(f"--encoder: no such file: {args.encoder}")
-    task = args.task if args.task is not None else task_split(0, 1).new[0]
+    tasks = args.task if args.task is not None else [task_split(0, 1).new[0]]
     result = run_exploration(
-        args.out, task, args.steps, encoder=args.encoder, episodes=args.episodes, seed=args.seed, gif=args.gif
+        args.out,
+        tasks,
+        args.steps,
+        encoder=args.encoder,
+        episodes=args.episodes,
+        seed=args.seed,
+        gif=args.gif,
+        seeds=args.seeds,
+        n_jobs=args.jobs,
     )
-    for m, s in result["methods"].items():
-        print(
-            f"{m:7s} object moved in {s['object_moved_fraction']:6.1%} of episodes, mean displacement "
-            f"{s['mean_object_displacement']:.3f}, pusher path {s['mean_pusher_path_length']:.2f}"
-        )
+    _print_exploration(result)
     print(f"figure: {result['figure']}\nresults: {Path(args.out) / 'exploration.json'}")
     if result.get("animation"):
         print(f"animation: {result['animation']}")
@@ -527,11 +546,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     ex = sub.add_parser("explore", help="Appendix C: pure-exploration trajectories", description=cmd_explore.__doc__)
     ex.add_argument("--encoder", default=None, help="encoder file (adds the z policy)")
-    ex.add_argument("--task", type=int, default=None, help="new-task id (default: the first new task)")
+    ex.add_argument("--task", type=int, nargs="+", default=None, help="new-task id(s) (default: the first new task)")
     ex.add_argument("--steps", type=_positive_int, default=100_000, help="training steps per policy (default: 100000)")
     ex.add_argument("--episodes", type=_positive_int, default=100, help="trajectories per policy (default: 100)")
     ex.add_argument("--out", default="runs/explore", help="output folder (default: runs/explore)")
-    ex.add_argument("--seed", type=int, default=0, help="seed (default: 0)")
+    ex.add_argument("--seed", type=int, default=0, help="first seed (default: 0)")
+    ex.add_argument(
+        "--seeds",
+        type=_positive_int,
+        default=1,
+        help="policies per method and task, seeds SEED, SEED+1, ... (default: 1)",
+    )
+    ex.add_argument("--jobs", type=_positive_int, default=1, help="policies trained at once (default: 1)")
     ex.add_argument(
         "--gif", action="store_true", help="also write exploration.gif: one episode per policy, side by side"
     )
@@ -550,6 +576,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument(
         "--explore-episodes", type=_positive_int, default=100, help="trajectories per policy (default: 100)"
+    )
+    demo.add_argument(
+        "--explore-seeds",
+        type=_positive_int,
+        default=3,
+        help="pure-exploration policies per method and task, on the grid's new tasks (default: 3)",
     )
     demo.set_defaults(func=cmd_demo)
     return parser

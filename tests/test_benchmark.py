@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from sb3_latent_bonus.cli import main
+from sb3_latent_bonus.envs.tasks import task_split
 from sb3_latent_bonus.experiments.benchmark import (
     PRESETS,
     BenchmarkConfig,
@@ -200,12 +201,16 @@ def test_demo_runs_the_grid_then_the_exploration_study(
         "2048",
         "--explore-episodes",
         "2",
+        "--explore-seeds",
+        "2",
     ]
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "object moved in" in out and "demo finished" in out
     explored = json.loads((tmp_path / "demo" / "explore" / "exploration.json").read_text())
     assert set(explored["methods"]) == {"oracle", "latent", "full"} and explored["episodes"] == 2
+    assert explored["seeds"] == [0, 1] and explored["tasks"] == list(task_split(0, TINY.n_new).new)
+    assert all(s["n_policies"] == 2 * TINY.n_new for s in explored["methods"].values())
     assert (tmp_path / "demo" / "table.md").exists() and (tmp_path / "demo" / "explore" / "exploration.png").exists()
 
 

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
 from sb3_latent_bonus.callbacks import MaxActionStd, RolloutLengthOnSuccess, SelfImitationCallback
 from sb3_latent_bonus.envs.tasks import NEW_TASK_ID_OFFSET
@@ -248,6 +249,35 @@ def tensorboard_available() -> bool:
     return importlib.util.find_spec("tensorboard") is not None
 
 
+def make_model(
+    algo: str, venv: Any, n_steps: int, seed: int, algo_kwargs: dict[str, Any] | None = None
+) -> OnPolicyAlgorithm:
+    """The model a run trains: :class:`~sb3_latent_bonus.experiments.algorithms.FastTRPO` or
+    :class:`~sb3_latent_bonus.experiments.algorithms.FastPPO` with
+    :class:`~sb3_latent_bonus.experiments.algorithms.LeanMlpPolicy` on the CPU, with
+    :data:`ALGO_DEFAULTS` and :data:`POLICY_DEFAULTS` under ``algo_kwargs`` (its
+    ``policy_kwargs`` merged key by key).
+
+    It turns off ``torch.distributions``' argument validation for the process: the checks cost a
+    sixth of each policy forward, and the policy builds its distributions from its own outputs
+    only, whose finiteness its losses would show.
+
+    :param algo: one of :data:`ALGOS`.
+    """
+    import torch
+
+    from sb3_latent_bonus.experiments.algorithms import FastPPO, FastTRPO, LeanMlpPolicy
+
+    if algo not in ALGO_DEFAULTS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    kwargs = {**ALGO_DEFAULTS[algo], **(algo_kwargs or {})}
+    kwargs["policy_kwargs"] = {**POLICY_DEFAULTS, **dict(kwargs.get("policy_kwargs") or {})}
+    torch.distributions.Distribution.set_default_validate_args(False)
+    algo_class: Any = FastTRPO if algo == "trpo" else FastPPO
+    model: OnPolicyAlgorithm = algo_class(LeanMlpPolicy, venv, n_steps=n_steps, seed=seed, device="cpu", **kwargs)
+    return model
+
+
 def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None) -> dict[str, Any]:
     """Train ``spec`` and write its folder: config, CSV log, model, bonus state, results.
 
@@ -267,7 +297,6 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
 
     from sb3_latent_bonus import ENV_ID
     from sb3_latent_bonus.envs.vector import make_pusher_vec_env
-    from sb3_latent_bonus.experiments.algorithms import FastPPO, FastTRPO, LeanMlpPolicy
     from sb3_latent_bonus.numpy_nn import single_blas_thread
     from sb3_latent_bonus.wrappers import VecLatentEntropyBonus
 
@@ -301,13 +330,7 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
         **spec.bonus_kwargs,
     )
     recorder = EpisodeRecorder()
-    algo_kwargs = {**ALGO_DEFAULTS[spec.algo], **setup.algo_kwargs, **spec.algo_kwargs}
-    algo_kwargs["policy_kwargs"] = {**POLICY_DEFAULTS, **dict(algo_kwargs.get("policy_kwargs") or {})}
-    # The distributions' argument checks cost a sixth of each policy forward; a run's policy
-    # builds them from its own outputs only, whose finiteness its losses would show.
-    torch.distributions.Distribution.set_default_validate_args(False)
-    algo_class: Any = FastTRPO if spec.algo == "trpo" else FastPPO
-    model = algo_class(LeanMlpPolicy, setup.venv, n_steps=spec.n_steps, seed=spec.seed, device="cpu", **algo_kwargs)
+    model = make_model(spec.algo, setup.venv, spec.n_steps, spec.seed, {**setup.algo_kwargs, **spec.algo_kwargs})
     use_tb = tensorboard_available() if tensorboard is None else tensorboard
     if use_tb and not tensorboard_available():
         raise ValueError('tensorboard=True needs the tensorboard package: pip install "sb3-latent-bonus[tensorboard]"')
