@@ -9,7 +9,7 @@ from sb3_latent_bonus.data import PriorTaskDataset
 from sb3_latent_bonus.encoder import train_encoder
 from sb3_latent_bonus.envs.collect import collect_prior_tasks
 from sb3_latent_bonus.experiments.methods import get_method
-from sb3_latent_bonus.experiments.run import METHODS, RunSpec, run_one, summarise
+from sb3_latent_bonus.experiments.run import METHODS, RunSpec, make_model, run_one, summarise
 
 
 @pytest.fixture(scope="module")
@@ -265,3 +265,20 @@ def test_a_run_trains_on_one_blas_thread(tmp_path: Path, monkeypatch: pytest.Mon
     spec = RunSpec(method="none", total_steps=128, n_envs=2, n_steps=64, algo_kwargs={"batch_size": 64})
     run_one(spec, tmp_path / "r")
     assert len(seen) == 1 and all(threads and set(threads) == {1} for threads in seen)
+
+
+def test_make_model_merges_the_defaults_under_the_arguments() -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_latent_bonus import ENV_ID
+    from sb3_latent_bonus.experiments.algorithms import FastPPO, FastTRPO, LeanMlpPolicy
+
+    venv = make_vec_env(ENV_ID, n_envs=2, env_kwargs={"task_id": 1_000_000})
+    trpo = make_model("trpo", venv, 32, 0, {"target_kl": 0.05, "policy_kwargs": {"net_arch": [16]}})
+    assert type(trpo) is FastTRPO and isinstance(trpo.policy, LeanMlpPolicy) and trpo.n_steps == 32
+    assert trpo.target_kl == 0.05 and trpo.n_critic_updates == 20 and trpo.batch_size == 128  # defaults kept
+    assert trpo.policy_kwargs == {"optimizer_kwargs": {"fused": True}, "net_arch": [16]}
+    ppo = make_model("ppo", venv, 128, 0)
+    assert type(ppo) is FastPPO and ppo.batch_size == 256 and str(ppo.device) == "cpu"
+    with pytest.raises(ValueError, match="algo must be one of"):
+        make_model("sac", venv, 32, 0)
