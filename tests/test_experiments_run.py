@@ -274,8 +274,8 @@ def test_make_model_merges_the_defaults_under_the_arguments() -> None:
     from sb3_latent_bonus.experiments.algorithms import FastPPO, FastTRPO, LeanMlpPolicy
 
     venv = make_vec_env(ENV_ID, n_envs=2, env_kwargs={"task_id": 1_000_000})
-    trpo = make_model("trpo", venv, 32, 0, {"target_kl": 0.05, "policy_kwargs": {"net_arch": [16]}})
-    assert type(trpo) is FastTRPO and isinstance(trpo.policy, LeanMlpPolicy) and trpo.n_steps == 32
+    trpo = make_model("trpo", venv, 64, 0, {"target_kl": 0.05, "policy_kwargs": {"net_arch": [16]}})
+    assert type(trpo) is FastTRPO and isinstance(trpo.policy, LeanMlpPolicy) and trpo.n_steps == 64
     assert trpo.target_kl == 0.05 and trpo.n_critic_updates == 20 and trpo.batch_size == 128  # defaults kept
     assert trpo.policy_kwargs == {"optimizer_kwargs": {"fused": True}, "net_arch": [16]}
     ppo = make_model("ppo", venv, 128, 0)
