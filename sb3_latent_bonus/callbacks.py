@@ -285,7 +285,7 @@ class SelfImitationCallback(BaseCallback):
     ``train_log_std=True``; never the critic), with their own Adam optimizer, so the
     algorithm's optimizer state is untouched.
     They run when the next rollout starts, that is after each ``train()``, and log
-    ``sil/loss``, ``sil/transitions`` and ``sil/episodes``. Observations are stored as the
+    ``sil/loss``, ``sil/transitions``, ``sil/episodes`` and ``sil/lowest_kept_return``. Observations are stored as the
     policy saw them (under ``VecNormalize``: normalised with the statistics of that step). The
     buffer is not saved with the model. Until the first kept episode ends the callback changes
     nothing: a run takes the same steps as without it (tested).
@@ -296,6 +296,12 @@ class SelfImitationCallback(BaseCallback):
     :param learning_rate: of the callback's Adam optimizer.
     :param max_nlogp: clip of each action's negative log-likelihood.
     :param reward_threshold: an episode is kept when its extrinsic return exceeds this.
+    :param keep_best: keep only this many episodes, those of the highest extrinsic return: a
+        newly kept episode beyond them drops the one of the lowest return (of equal returns,
+        the oldest), so the policy imitates its best successes rather than every lucky one
+        (the top-K buffer of Guo et al., 2018, *Generative Adversarial Self-Imitation
+        Learning*). ``None`` (default): every successful episode, up to ``buffer_size``
+        transitions.
     :param train_log_std: also fit the Gaussian policy's ``log_std`` (state-independent) to the
         kept actions, as SIL's loss does; off by default, so the action noise stays the
         algorithm's.
@@ -310,6 +316,7 @@ class SelfImitationCallback(BaseCallback):
         learning_rate: float = 3e-4,
         max_nlogp: float = 5.0,
         reward_threshold: float = 0.0,
+        keep_best: int | None = None,
         train_log_std: bool = False,
         seed: int | None = None,
         verbose: int = 0,
@@ -318,6 +325,8 @@ class SelfImitationCallback(BaseCallback):
         _positive_int("n_updates", n_updates, low=0)
         _positive_int("batch_size", batch_size)
         _positive_int("buffer_size", buffer_size)
+        if keep_best is not None:
+            _positive_int("keep_best", keep_best)
         for name, number in (("learning_rate", learning_rate), ("max_nlogp", max_nlogp)):
             if isinstance(number, bool) or not isinstance(number, (int, float)) or not number > 0:
                 raise ValueError(f"{name} must be a number > 0, got {number!r}")
@@ -326,11 +335,17 @@ class SelfImitationCallback(BaseCallback):
         self.n_updates, self.batch_size, self.buffer_size = n_updates, batch_size, buffer_size
         self.learning_rate, self.max_nlogp = float(learning_rate), float(max_nlogp)
         self.reward_threshold = float(reward_threshold)
+        self.keep_best = keep_best
         self.train_log_std = bool(train_log_std)
         self.seed = seed
-        #: stored transitions: observation batches and actions, oldest first.
+        #: stored transitions: observation batches and actions, episode by episode in the order
+        #: they were kept.
         self.observations: list[object] = []
         self.actions: list[np.ndarray] = []
+        #: extrinsic return and stored length of each stored episode, in the same order.
+        self.episode_returns: list[float] = []
+        self.episode_lengths: list[int] = []
+        #: successful episodes kept so far (also those dropped since).
         self.kept_episodes = 0
         self._episodes: list[list[tuple[object, np.ndarray, float]]] = []
         self._updated_once = False
@@ -390,10 +405,26 @@ class SelfImitationCallback(BaseCallback):
         for obs, action, _ in episode[: last + 1]:
             self.observations.append(obs)
             self.actions.append(action)
+        self.episode_returns.append(float(sum(rewards)))
+        self.episode_lengths.append(last + 1)
         self.kept_episodes += 1
+        if self.keep_best is not None and len(self.episode_returns) > self.keep_best:
+            self._drop_episode(int(np.argmin(self.episode_returns)))  # argmin: the oldest of equal returns
         excess = len(self.actions) - self.buffer_size
-        if excess > 0:
-            del self.observations[:excess], self.actions[:excess]
+        while excess > 0:  # the oldest transitions first, and with them the episodes they end
+            if self.episode_lengths[0] <= excess:
+                excess -= self.episode_lengths[0]
+                self._drop_episode(0)
+            else:
+                del self.observations[:excess], self.actions[:excess]
+                self.episode_lengths[0] -= excess
+                excess = 0
+
+    def _drop_episode(self, index: int) -> None:
+        start = sum(self.episode_lengths[:index])
+        stop = start + self.episode_lengths[index]
+        del self.observations[start:stop], self.actions[start:stop]
+        del self.episode_returns[index], self.episode_lengths[index]
 
     def _on_rollout_start(self) -> None:
         if not self._updated_once:  # the first rollout: no update has run yet
@@ -411,6 +442,8 @@ class SelfImitationCallback(BaseCallback):
             raise RuntimeError("SelfImitationCallback.update() before the callback was initialised by learn()")
         self.logger.record("sil/transitions", self.n_transitions)
         self.logger.record("sil/episodes", self.kept_episodes)
+        if self.episode_returns:
+            self.logger.record("sil/lowest_kept_return", min(self.episode_returns))
         if not self.actions or self.n_updates == 0:
             return None
         policy = cast(ActorCriticPolicy, self.model.policy)

@@ -342,6 +342,41 @@ def test_self_imitation_runs_with_other_on_policy_algorithms_and_dict_observatio
 def test_self_imitation_drops_the_oldest_transitions() -> None:
     _, callback = _imitating(buffer_size=10)
     assert callback.n_transitions == 10 and callback.kept_episodes == 8
+    assert callback.episode_lengths == [1, 3, 3, 3]  # the oldest episode cut to its last transition
+    np.testing.assert_allclose([float(o[0]) for o in callback.observations], [0.2] + [0.0, 0.1, 0.2] * 3, atol=1e-7)
+
+
+def _episode(tag: float, rewards: list[float]) -> list[tuple[object, np.ndarray, float]]:
+    """A made-up episode: observation ``[tag, t]`` and action ``[t]`` at step t."""
+    return [(np.array([tag, t], np.float32), np.array([float(t)], np.float32), r) for t, r in enumerate(rewards)]
+
+
+def test_keep_best_keeps_the_episodes_of_the_highest_return() -> None:
+    from sb3_latent_bonus import SelfImitationCallback
+
+    sil = SelfImitationCallback(keep_best=2)
+    for tag, rewards in ((1, [0, 1, 0]), (2, [0, 0, 3, 0]), (3, [2, 0]), (4, [0.5]), (5, [0, 0, 0])):
+        sil._keep(_episode(tag, rewards))
+    # kept in order: 1 (return 1), 2 (3), 3 (2) drops 1, 4 (0.5) drops itself, 5 is no success
+    assert sil.kept_episodes == 4 and sil.episode_returns == [3.0, 2.0] and sil.episode_lengths == [3, 1]
+    assert [tuple(o) for o in sil.observations] == [(2, 0), (2, 1), (2, 2), (3, 0)]  # up to the last reward
+    assert [float(a[0]) for a in sil.actions] == [0, 1, 2, 0]
+    sil._keep(_episode(6, [0, 2]))  # a tie with episode 3 (return 2): the older one goes
+    assert sil.episode_returns == [3.0, 2.0] and [tuple(o) for o in sil.observations][-2:] == [(6, 0), (6, 1)]
+
+    both = SelfImitationCallback(keep_best=3, buffer_size=4)
+    for tag, rewards in ((1, [0, 0, 1]), (2, [0, 5]), (3, [4, 0])):
+        both._keep(_episode(tag, rewards))
+    # 3 + 2 transitions exceed 4 by one: the oldest episode loses its first transition; the third
+    # episode's one transition costs it one more, so it keeps its last (rewarded) one
+    assert both.episode_returns == [1.0, 5.0, 4.0] and both.episode_lengths == [1, 2, 1] and both.n_transitions == 4
+    assert [tuple(o) for o in both.observations] == [(1, 2), (2, 0), (2, 1), (3, 0)]
+
+
+def test_keep_best_trains_on_the_best_episodes_only() -> None:
+    """In a learning run every CounterEnv episode has return 1: keep_best=2 keeps the two newest."""
+    _, callback = _imitating(keep_best=2)
+    assert callback.kept_episodes == 8 and callback.episode_lengths == [3, 3] and callback.n_transitions == 6
 
 
 @pytest.mark.parametrize(
@@ -353,6 +388,7 @@ def test_self_imitation_drops_the_oldest_transitions() -> None:
         ({"learning_rate": 0.0}, "learning_rate must be a number > 0"),
         ({"max_nlogp": -1}, "max_nlogp must be a number > 0"),
         ({"reward_threshold": "high"}, "reward_threshold must be a number"),
+        ({"keep_best": 0}, "keep_best must be an int >= 1"),
     ],
 )
 def test_self_imitation_refuses_bad_arguments(kwargs: dict[str, object], match: str) -> None:
