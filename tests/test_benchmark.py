@@ -266,6 +266,10 @@ def test_the_table_names_the_self_imitation_and_the_rollout_schedule() -> None:
             "(8 envs x 256 steps, action std at most 1 after the first success);",
         ),
         (replace(plain, action_std_cap={"max_std": 0.5}), "(8 envs x 256 steps, action std at most 0.5);"),
+        (
+            replace(plain, self_imitation={"n_updates": 64, "keep_best": 10}),
+            "(8 envs x 256 steps, self-imitation of 64 steps per update of the 10 best episodes);",
+        ),
     ):
         summary = aggregate(results, config)
         assert summary["config"] == asdict(config)

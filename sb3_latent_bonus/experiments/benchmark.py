@@ -420,7 +420,9 @@ def markdown_table(summary: dict[str, Any]) -> str:
     if c.get("self_imitation") is not None:
         from sb3_latent_bonus.callbacks import SelfImitationCallback
 
-        vec += f", self-imitation of {SelfImitationCallback(**c['self_imitation']).n_updates} steps per update"
+        sil = SelfImitationCallback(**c["self_imitation"])
+        best = "" if sil.keep_best is None else f" of the {sil.keep_best} best episodes"
+        vec += f", self-imitation of {sil.n_updates} steps per update{best}"
     if c.get("action_std_cap") is not None:
         from sb3_latent_bonus.callbacks import MaxActionStd
 
