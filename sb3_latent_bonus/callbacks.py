@@ -285,10 +285,11 @@ class SelfImitationCallback(BaseCallback):
     ``train_log_std=True``; never the critic), with their own Adam optimizer, so the
     algorithm's optimizer state is untouched.
     They run when the next rollout starts, that is after each ``train()``, and log
-    ``sil/loss``, ``sil/transitions``, ``sil/episodes`` and ``sil/lowest_kept_return``. Observations are stored as the
-    policy saw them (under ``VecNormalize``: normalised with the statistics of that step). The
-    buffer is not saved with the model. Until the first kept episode ends the callback changes
-    nothing: a run takes the same steps as without it (tested).
+    ``sil/loss``, ``sil/transitions``, ``sil/episodes`` and ``sil/lowest_kept_return``.
+    Observations are stored as the policy saw them (under ``VecNormalize``: normalised with
+    the statistics of that step). The buffer is not saved with the model. Until the first kept
+    episode ends the callback changes nothing: a run takes the same steps as without it
+    (tested).
 
     :param n_updates: gradient steps after every update (0: only record).
     :param batch_size: stored transitions per step (all of them when fewer are stored).
