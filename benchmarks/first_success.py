@@ -41,7 +41,8 @@ def main() -> None:
     parser.add_argument("--early", type=int, default=50_000, help="steps that count as an early find")
     args = parser.parse_args()
     runs = json.loads(Path(args.grid, "results.json").read_text())["runs"]
-    runs = [r for r in runs if parse_run_id(r["run_id"])[1] not in set(args.skip)]
+    skip = set(args.skip)
+    runs = [r for r in runs if parse_run_id(r["run_id"])[1] not in skip]
     found = [r for r in runs if r["steps_to_first_success"] is not None]
     print(f"{len(runs)} runs, {len(found)} found the reward" + (f" (tasks {args.skip} left out)" if args.skip else ""))
     print("\n| first success | runs | solved | mean final success |\n|---|---|---|---|")

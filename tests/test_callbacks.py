@@ -373,7 +373,7 @@ def test_keep_best_keeps_the_episodes_of_the_highest_return() -> None:
     assert [tuple(o) for o in both.observations] == [(1, 2), (2, 0), (2, 1), (3, 0)]
 
 
-def test_keep_best_trains_on_the_best_episodes_only() -> None:
+def test_keep_best_in_a_learning_run_keeps_the_newest_of_equal_returns() -> None:
     """In a learning run every CounterEnv episode has return 1: keep_best=2 keeps the two newest."""
     _, callback = _imitating(keep_best=2)
     assert callback.kept_episodes == 8 and callback.episode_lengths == [3, 3] and callback.n_transitions == 6
