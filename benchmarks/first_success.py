@@ -2,6 +2,7 @@
 reached the goal, and whether it solved its task (final success >= 0.8).
 
     python benchmarks/first_success.py docs/results/paper-trpo-sil-500k [--skip 1000006 1000008] [--early 50000]
+    python benchmarks/first_success.py GRID --png found.png [--label L] [--compare LABEL=GRID ...] [--until N]
 
 Reads the grid's aggregate ``results.json`` (its ``runs``: ``run_id``, ``final_success``,
 ``steps_to_first_success``). Prints, for all methods pooled, the runs and the solved runs by when
@@ -9,6 +10,10 @@ they first succeeded; per method, the runs that found the reward before ``--earl
 many of them were solved; and, within each task, of two runs that found the reward and whose
 final success differs by at least 0.05, how often the one that found it sooner ends higher.
 ``--skip`` leaves tasks out (e.g. the ones that need no exploration).
+
+``--png`` draws, per method, the fraction of runs that have found the reward by each step, for
+the grid and for every ``--compare`` grid (dashed), up to ``--until`` steps (default: the
+grid's budget). Two grids compare run by run only where their runs share tasks and seeds.
 """
 
 from __future__ import annotations
@@ -34,15 +39,70 @@ def _within(step: int | None, lo: int, hi: int | None) -> bool:
     return step is not None and lo <= step and (hi is None or step < hi)
 
 
+def _runs(grid: str, skip: set[int]) -> list[dict]:
+    """The runs of a grid's aggregate ``results.json``, without the tasks in ``skip``."""
+    runs = json.loads(Path(grid, "results.json").read_text())["runs"]
+    return [r for r in runs if parse_run_id(r["run_id"])[1] not in skip]
+
+
+def found_by(runs: list[dict], steps: list[int]) -> list[float]:
+    """The fraction of ``runs`` whose first success came at or before each of ``steps``."""
+    firsts = [r["steps_to_first_success"] for r in runs]
+    return [sum(f is not None and f <= s for f in firsts) / len(runs) for s in steps]
+
+
+def _plot_found(grids: dict[str, list[dict]], until: int, png: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    steps = list(range(0, until + 1, max(until // 200, 1)))
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    colors: dict[str, str] = {}
+    for i, (label, runs) in enumerate(grids.items()):
+        per_method: dict[str, list[dict]] = defaultdict(list)
+        for r in runs:
+            per_method[parse_run_id(r["run_id"])[0]].append(r)
+        for method, mine in per_method.items():
+            color = colors.setdefault(method, f"C{len(colors)}")
+            ax.plot(
+                steps,
+                found_by(mine, steps),
+                color=color,
+                linestyle="-" if i == 0 else "--",
+                label=f"{method}, {label} ({len(mine)} runs)",
+            )
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("runs that have reached the goal")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("grid", help="a folder with a benchmark's aggregate results.json")
     parser.add_argument("--skip", type=int, nargs="*", default=[], help="task ids to leave out")
     parser.add_argument("--early", type=int, default=50_000, help="steps that count as an early find")
+    parser.add_argument("--png", help="draw the fraction of runs that found the reward by each step")
+    parser.add_argument("--compare", nargs="*", default=[], metavar="LABEL=GRID", help="more grids for --png (dashed)")
+    parser.add_argument("--label", help="the grid's name in the --png legend (default: its folder)")
+    parser.add_argument("--until", type=int, help="last step drawn by --png (default: the grid's budget)")
     args = parser.parse_args()
-    runs = json.loads(Path(args.grid, "results.json").read_text())["runs"]
     skip = set(args.skip)
-    runs = [r for r in runs if parse_run_id(r["run_id"])[1] not in skip]
+    runs = _runs(args.grid, skip)
+    if args.png:
+        grids = {args.label or Path(args.grid).name: runs}
+        for item in args.compare:
+            label, sep, path = item.partition("=")
+            if not sep:
+                parser.error(f"--compare takes LABEL=GRID, got {item!r}")
+            grids[label] = _runs(path, skip)
+        until = args.until or json.loads(Path(args.grid, "results.json").read_text())["config"]["total_steps"]
+        _plot_found(grids, until, args.png)
+        print(f"figure: {args.png}")
     found = [r for r in runs if r["steps_to_first_success"] is not None]
     print(f"{len(runs)} runs, {len(found)} found the reward" + (f" (tasks {args.skip} left out)" if args.skip else ""))
     print("\n| first success | runs | solved | mean final success |\n|---|---|---|---|")

@@ -245,7 +245,7 @@ def test_env_kwargs_reach_every_run_and_the_prior_collection(tmp_path: Path, mon
         replace(TINY, env_kwargs={"task_id": 3})
 
 
-def test_the_table_names_the_self_imitation_and_the_rollout_schedule() -> None:
+def test_the_table_names_the_callbacks_and_the_keyword_settings() -> None:
     from dataclasses import asdict
 
     plain = BenchmarkConfig(methods=["latent"], n_new=1, seeds=1, total_steps=100)
@@ -269,6 +269,11 @@ def test_the_table_names_the_self_imitation_and_the_rollout_schedule() -> None:
         (
             replace(plain, self_imitation={"n_updates": 64, "keep_best": 10}),
             "(8 envs x 256 steps, self-imitation of 64 steps per update of the 10 best episodes);",
+        ),
+        (
+            replace(plain, algo_kwargs={"policy_kwargs": {"log_std_init": 0.5}}, env_kwargs={"reward_type": "binary"}),
+            '(8 envs x 256 steps, algo_kwargs {"policy_kwargs": {"log_std_init": 0.5}}, '
+            'env_kwargs {"reward_type": "binary"});',
         ),
     ):
         summary = aggregate(results, config)

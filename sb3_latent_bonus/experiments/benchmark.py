@@ -428,6 +428,9 @@ def markdown_table(summary: dict[str, Any]) -> str:
 
         cap = MaxActionStd(**c["action_std_cap"])
         vec += f", action std at most {cap.max_std:g}{_after_successes(cap.n_successes)}"
+    for name in ("algo_kwargs", "bonus_kwargs", "env_kwargs"):
+        if c.get(name):
+            vec += f", {name} {json.dumps(c[name], sort_keys=True)}"
     lines = [
         f"{c['algo'].upper()}, {_grid_text(tasks, c['seeds'], c.get('task_set', 'new'))}, "
         f"{c['total_steps']:,} steps per run ({vec}){partial}; "
