@@ -1,0 +1,87 @@
+"""Several grids side by side: per method, the runs that reached the goal and the runs solved.
+
+    python benchmarks/grid_summary.py "163,840 steps=docs/results/paper-trpo" \\
+        "500k=docs/results/paper-trpo-500k" ... [--png summary.png] [--title T]
+
+Each argument is ``LABEL=GRID``, a folder with a benchmark's aggregate ``results.json``. Prints
+one markdown table, a row per grid and a column per method (the methods of the first grid, in
+its order): ``solved% / reached%`` (solved: final success >= 0.8, the aggregate's own
+``solved_fraction``; reached: the run's first success came within its budget,
+``ever_succeeded_fraction``). ``--png`` draws both, with the aggregate's 95% stratified-bootstrap
+interval of the solved fraction as error bars.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+
+def load(grid: str) -> dict[str, Any]:
+    """A grid's aggregate ``results.json``."""
+    return json.loads(Path(grid, "results.json").read_text())
+
+
+def _plot(grids: dict[str, dict[str, Any]], methods: list[str], png: str, title: str | None) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
+    width = 0.8 / len(grids)
+    x = np.arange(len(methods))
+    for i, (label, summary) in enumerate(grids.items()):
+        entries = [summary["methods"].get(m) for m in methods]
+        offset = x - 0.4 + (i + 0.5) * width
+        solved = [np.nan if e is None else e["solved_fraction"] for e in entries]
+        low = [0.0 if e is None else e["solved_fraction"] - e["solved_fraction_ci95"][0] for e in entries]
+        high = [0.0 if e is None else e["solved_fraction_ci95"][1] - e["solved_fraction"] for e in entries]
+        reached = [np.nan if e is None else e["ever_succeeded_fraction"] for e in entries]
+        axes[0].bar(offset, reached, width, label=label, color=f"C{i}")
+        axes[1].bar(offset, solved, width, yerr=[low, high], capsize=2, label=label, color=f"C{i}")
+    for ax, name in zip(axes, ("runs that reached the goal", "runs solved (final success >= 0.8)")):
+        ax.set_xticks(x, methods, rotation=20)
+        ax.set_title(name)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_ylabel("fraction of runs")
+    axes[1].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("grids", nargs="+", metavar="LABEL=GRID")
+    parser.add_argument("--png", help="draw the two fractions per method and grid")
+    parser.add_argument("--title", help="the figure's title")
+    args = parser.parse_args()
+    grids: dict[str, dict[str, Any]] = {}
+    for item in args.grids:
+        label, sep, path = item.partition("=")
+        if not sep:
+            parser.error(f"each grid is LABEL=GRID, got {item!r}")
+        grids[label] = load(path)
+    methods = list(next(iter(grids.values()))["methods"])
+    print("solved / reached the goal, % of runs\n")
+    print("| grid | runs | " + " | ".join(methods) + " |")
+    print("|---|---|" + "---|" * len(methods))
+    for label, summary in grids.items():
+        cells = []
+        for m in methods:
+            e = summary["methods"].get(m)
+            cells.append("" if e is None else f"{e['solved_fraction']:.0%} / {e['ever_succeeded_fraction']:.0%}")
+        print(f"| {label} | {len(summary['runs'])} | " + " | ".join(cells) + " |")
+    if args.png:
+        _plot(grids, methods, args.png, args.title)
+        print(f"\nfigure: {args.png}")
+
+
+if __name__ == "__main__":
+    main()
