@@ -39,10 +39,12 @@ def _within(step: int | None, lo: int, hi: int | None) -> bool:
     return step is not None and lo <= step and (hi is None or step < hi)
 
 
-def _runs(grid: str, skip: set[int]) -> list[dict]:
-    """The runs of a grid's aggregate ``results.json``, without the tasks in ``skip``."""
-    runs = json.loads(Path(grid, "results.json").read_text())["runs"]
-    return [r for r in runs if parse_run_id(r["run_id"])[1] not in skip]
+def _runs(grid: str, skip: set[int]) -> tuple[list[dict], int]:
+    """The runs of a grid's aggregate ``results.json`` without the tasks in ``skip``, and the
+    grid's steps per run."""
+    summary = json.loads(Path(grid, "results.json").read_text())
+    runs = [r for r in summary["runs"] if parse_run_id(r["run_id"])[1] not in skip]
+    return runs, summary["config"]["total_steps"]
 
 
 def found_by(runs: list[dict], steps: list[int]) -> list[float]:
@@ -92,16 +94,15 @@ def main() -> None:
     parser.add_argument("--until", type=int, help="last step drawn by --png (default: the grid's budget)")
     args = parser.parse_args()
     skip = set(args.skip)
-    runs = _runs(args.grid, skip)
+    runs, budget = _runs(args.grid, skip)
     if args.png:
         grids = {args.label or Path(args.grid).name: runs}
         for item in args.compare:
             label, sep, path = item.partition("=")
             if not sep:
                 parser.error(f"--compare takes LABEL=GRID, got {item!r}")
-            grids[label] = _runs(path, skip)
-        until = args.until or json.loads(Path(args.grid, "results.json").read_text())["config"]["total_steps"]
-        _plot_found(grids, until, args.png)
+            grids[label] = _runs(path, skip)[0]
+        _plot_found(grids, args.until or budget, args.png)
         print(f"figure: {args.png}")
     found = [r for r in runs if r["steps_to_first_success"] is not None]
     print(f"{len(runs)} runs, {len(found)} found the reward" + (f" (tasks {args.skip} left out)" if args.skip else ""))
