@@ -275,7 +275,50 @@ def test_the_table_names_the_callbacks_and_the_keyword_settings() -> None:
             '(8 envs x 256 steps, algo_kwargs {"policy_kwargs": {"log_std_init": 0.5}}, '
             'env_kwargs {"reward_type": "binary"});',
         ),
+        (replace(plain, encoder_kwargs={"latent_dim": 2}), '(8 envs x 256 steps, encoder_kwargs {"latent_dim": 2});'),
     ):
         summary = aggregate(results, config)
         assert summary["config"] == asdict(config)
         assert text in markdown_table(summary).splitlines()[0]
+
+
+def test_encoder_kwargs_name_train_encoder_arguments_and_reach_the_training(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import inspect
+
+    from sb3_latent_bonus.encoder import train_encoder
+    from sb3_latent_bonus.envs import collect
+    from sb3_latent_bonus.experiments import pipeline
+    from sb3_latent_bonus.experiments.benchmark import ENCODER_KWARGS
+
+    settable = set(inspect.signature(train_encoder).parameters) - {"dataset", "epochs", "input_indices", "progress"}
+    assert set(ENCODER_KWARGS) == settable
+    with pytest.raises(ValueError, match=r"encoder_kwargs has unknown keys \['epochs'\].*encoder_epochs"):
+        replace(TINY, encoder_kwargs={"epochs": 3})
+    config = replace(TINY, encoder_kwargs={"latent_dim": 2, "hidden": [32]})
+    assert BenchmarkConfig.from_dict(json.loads(json.dumps(config.__dict__))) == config
+    seen: dict[str, object] = {}
+
+    def fake_train(*args: object, **kwargs: object) -> None:
+        seen.update(kwargs)
+        raise KeyboardInterrupt  # stop before the runs
+
+    monkeypatch.setattr(collect, "collect_prior_tasks", lambda *a, **k: None)
+    monkeypatch.setattr(pipeline, "train_encoder_files", fake_train)
+    with pytest.raises(KeyboardInterrupt):
+        run_benchmark(config, tmp_path, n_jobs=1)
+    assert (seen["latent_dim"], seen["hidden"], seen["epochs"]) == (2, [32], TINY.encoder_epochs)
+
+
+def test_an_encoder_file_of_other_sizes_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from sb3_latent_bonus.encoder import MultiHeadRewardNet
+    from sb3_latent_bonus.experiments import benchmark
+
+    MultiHeadRewardNet(obs_dim=5, n_tasks=2).save(tmp_path / "encoder.pt")  # the defaults: 4, 64-64, 64
+    with pytest.raises(ValueError, match=r"has latent_dim=4 but the grid's encoder_kwargs ask for latent_dim=2"):
+        run_benchmark(replace(TINY, encoder_kwargs={"latent_dim": 2}), tmp_path, n_jobs=1)
+    with pytest.raises(ValueError, match=r"has hidden=\[64, 64\] but .* ask for hidden=\[32\]"):
+        benchmark._check_encoder_sizes(tmp_path / "encoder.pt", {"hidden": (32,)})
+    benchmark._check_encoder_sizes(tmp_path / "encoder.pt", {})
+    benchmark._check_encoder_sizes(tmp_path / "encoder.pt", {"hidden": (64, 64), "lr": 3e-4})

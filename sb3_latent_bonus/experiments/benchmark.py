@@ -28,6 +28,21 @@ from sb3_latent_bonus.serialization import atomic_write_text
 TASK_SETS = ("new", "validation")
 #: the methods with a state bonus (those ``bonus_kwargs`` reach).
 BONUS_METHODS = tuple(name for name, m in METHOD_TABLE.items() if m.state_bonus)
+#: the arguments of :func:`~sb3_latent_bonus.encoder.train_encoder` a grid's ``encoder_kwargs``
+#: may set (``epochs`` is ``encoder_epochs``; the inputs are the prior tasks' entries but the goal).
+ENCODER_KWARGS = (
+    "latent_dim",
+    "hidden",
+    "head_hidden",
+    "steps_per_epoch",
+    "batch_size",
+    "lr",
+    "weight_decay",
+    "rewarded_fraction",
+    "val_fraction",
+    "patience",
+    "seed",
+)
 
 
 def task_ids(task_set: str, n: int) -> tuple[int, ...]:
@@ -75,6 +90,10 @@ class BenchmarkConfig:
     :param action_std_cap: arguments of the :class:`~sb3_latent_bonus.callbacks.MaxActionStd`
         every run adds (every method alike), e.g. ``{"max_std": 1.0, "n_successes": 1}``, or
         ``None`` (default) for none.
+    :param encoder_kwargs: more arguments of :func:`~sb3_latent_bonus.encoder.train_encoder`
+        for the latent method's encoder (e.g. ``{"latent_dim": 2}``), trained on the grid's
+        prior tasks; ``encoder_epochs`` sets its epochs. An ``encoder.pt`` already in the
+        output folder is used only if its sizes match these.
     """
 
     algo: str = "trpo"
@@ -97,6 +116,7 @@ class BenchmarkConfig:
     self_imitation: dict[str, Any] | None = None
     rollout_schedule: dict[str, Any] | None = None
     action_std_cap: dict[str, Any] | None = None
+    encoder_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.task_set not in TASK_SETS:
@@ -106,6 +126,12 @@ class BenchmarkConfig:
             raise ValueError(f"methods must be among {METHODS}, got {unknown}")
         if "task_id" in self.env_kwargs:
             raise ValueError("env_kwargs must not set task_id: the grid sets each run's task")
+        unknown = sorted(set(self.encoder_kwargs) - set(ENCODER_KWARGS))
+        if unknown:
+            raise ValueError(
+                f"encoder_kwargs has unknown keys {unknown}; known: {list(ENCODER_KWARGS)} "
+                "(the epochs are encoder_epochs)"
+            )
         for name in ("n_prior", "n_new", "seeds", "total_steps", "prior_steps", "encoder_epochs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
@@ -174,6 +200,26 @@ def run_specs(config: BenchmarkConfig, encoder: str | None) -> list[RunSpec]:
     ]
 
 
+def _check_encoder_sizes(path: Path, encoder_kwargs: dict[str, Any]) -> None:
+    """Refuse an ``encoder.pt`` whose sizes are not those ``encoder_kwargs`` asks for (e.g. one
+    copied in from another grid), rather than run the latent method on the wrong encoder."""
+    import inspect
+
+    from sb3_latent_bonus.encoder import MultiHeadRewardNet, train_encoder
+
+    defaults = inspect.signature(train_encoder).parameters
+    stored = MultiHeadRewardNet.load(path).config
+    for key in ("latent_dim", "hidden", "head_hidden"):
+        wanted = encoder_kwargs.get(key, defaults[key].default)
+        if key == "hidden":
+            wanted = [int(h) for h in wanted]
+        if stored[key] != wanted:
+            raise ValueError(
+                f"{path} has {key}={stored[key]!r} but the grid's encoder_kwargs ask for {key}={wanted!r}: "
+                "remove the file to train the encoder again, or set encoder_kwargs to match it"
+            )
+
+
 def run_benchmark(
     config: BenchmarkConfig,
     out_dir: str | Path,
@@ -210,7 +256,9 @@ def run_benchmark(
     encoder: str | None = None
     if "latent" in config.methods:
         encoder_path = out / "encoder.pt"
-        if not encoder_path.exists():
+        if encoder_path.exists():
+            _check_encoder_sizes(encoder_path, config.encoder_kwargs)
+        else:
             progress(f"[prior] collecting {config.n_prior} prior tasks x {config.prior_steps} steps")
             collect_prior_tasks(
                 out / "prior",
@@ -221,7 +269,12 @@ def run_benchmark(
             )
             progress("[encoder] training")
             trained = train_encoder_files(
-                out / "prior", encoder_path, inputs="no-goal", epochs=config.encoder_epochs, progress=False
+                out / "prior",
+                encoder_path,
+                inputs="no-goal",
+                epochs=config.encoder_epochs,
+                progress=False,
+                **config.encoder_kwargs,
             )
             trained.loss_figure.replace(out / "encoder_loss.png")
         encoder = str(encoder_path)
@@ -428,7 +481,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
 
         cap = MaxActionStd(**c["action_std_cap"])
         vec += f", action std at most {cap.max_std:g}{_after_successes(cap.n_successes)}"
-    for name in ("algo_kwargs", "bonus_kwargs", "env_kwargs"):
+    for name in ("algo_kwargs", "bonus_kwargs", "env_kwargs", "encoder_kwargs"):
         if c.get(name):
             vec += f", {name} {json.dumps(c[name], sort_keys=True)}"
     lines = [
