@@ -11,9 +11,10 @@ many of them were solved; and, within each task, of two runs that found the rewa
 final success differs by at least 0.05, how often the one that found it sooner ends higher.
 ``--skip`` leaves tasks out (e.g. the ones that need no exploration).
 
-``--png`` draws, per method, the fraction of runs that have found the reward by each step, for
-the grid and for every ``--compare`` grid (dashed), up to ``--until`` steps (default: the
-grid's budget). Two grids compare run by run only where their runs share tasks and seeds.
+``--png`` draws, per method (one colour each), the fraction of runs that have found the reward
+by each step, for the grid (solid) and for every ``--compare`` grid (dashed, dotted,
+dash-dotted), up to ``--until`` steps (default: the grid's budget). Two grids compare run by
+run only where their runs share tasks and seeds.
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ from pathlib import Path
 
 SOLVED = 0.8
 BINS = (0, 25_000, 50_000, 100_000, 200_000, None)
+#: the grid's line, then one style per ``--compare`` grid (colours are methods).
+LINESTYLES = ("-", "--", ":", "-.")
 
 
 def parse_run_id(run_id: str) -> tuple[str, int]:
@@ -72,7 +75,7 @@ def _plot_found(grids: dict[str, list[dict]], until: int, png: str) -> None:
                 steps,
                 found_by(mine, steps),
                 color=color,
-                linestyle="-" if i == 0 else "--",
+                linestyle=LINESTYLES[i % len(LINESTYLES)],
                 label=f"{method}, {label} ({len(mine)} runs)",
             )
     ax.set_xlabel("env steps")
@@ -89,7 +92,7 @@ def main() -> None:
     parser.add_argument("--skip", type=int, nargs="*", default=[], help="task ids to leave out")
     parser.add_argument("--early", type=int, default=50_000, help="steps that count as an early find")
     parser.add_argument("--png", help="draw the fraction of runs that found the reward by each step")
-    parser.add_argument("--compare", nargs="*", default=[], metavar="LABEL=GRID", help="more grids for --png (dashed)")
+    parser.add_argument("--compare", nargs="*", default=[], metavar="LABEL=GRID", help="more grids for --png")
     parser.add_argument("--label", help="the grid's name in the --png legend (default: its folder)")
     parser.add_argument("--until", type=int, help="last step drawn by --png (default: the grid's budget)")
     args = parser.parse_args()

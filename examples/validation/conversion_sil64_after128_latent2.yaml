@@ -3,7 +3,8 @@
 # with an encoder whose z has 2 entries instead of 4 (encoder_kwargs latent_dim=2; the oracle's o_0
 # has 2), trained by the grid itself on the paper preset's prior tasks (10 x 100k scripted steps,
 # 60 epochs), latent only (the oracle does not read the encoder), at 102,400 steps per run. Compare
-# the runs' first successes up to 102,400 steps with the seventh round's latent runs.
+# the runs' first successes up to 102,400 steps with the control, conversion_sil64_after128_latent4.yaml
+# (a fresh encoder of the default size on the same prior tasks).
 #   sb3-latent-bonus benchmark --preset paper --config examples/validation/conversion_sil64_after128_latent2.yaml --out runs/conv11/latent2 --jobs 2
 methods: [latent]
 n_new: 6
