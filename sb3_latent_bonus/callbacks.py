@@ -351,6 +351,7 @@ class SelfImitationCallback(BaseCallback):
         self._episodes: list[list[tuple[object, np.ndarray, float]]] = []
         self._updated_once = False
         self._optimizer: torch.optim.Optimizer | None = None
+        self._policy_params: list[torch.nn.Parameter] = []
         self._rng = np.random.default_rng(seed)
 
     def _init_callback(self) -> None:
@@ -375,6 +376,7 @@ class SelfImitationCallback(BaseCallback):
                 )
             params[id(log_std)] = log_std
         self._optimizer = torch.optim.Adam(list(params.values()), lr=self.learning_rate)
+        self._policy_params = list(policy.parameters())  # all of them, cleared after each step
         if self.seed is None and self.model.seed is not None:
             self._rng = np.random.default_rng(self.model.seed)
         self._episodes = [[] for _ in range(self.model.n_envs)]
@@ -450,12 +452,15 @@ class SelfImitationCallback(BaseCallback):
         policy = cast(ActorCriticPolicy, self.model.policy)
         discrete = isinstance(self.model.action_space, spaces.Discrete)
         losses = []
+        # every stored transition stacked once per update, then each minibatch taken from it:
+        # the same rows and values as stacking each minibatch's rows, in a fraction of the time
+        n = len(self.actions)
+        all_obs, all_actions = stack_batches(self.observations), np.stack(self.actions)
         policy.set_training_mode(True)
         for _ in range(self.n_updates):
-            n = len(self.actions)
             rows = self._rng.choice(n, size=min(self.batch_size, n), replace=False)
-            obs = obs_as_tensor(stack_batches([self.observations[j] for j in rows]), policy.device)
-            actions = torch.as_tensor(np.stack([self.actions[j] for j in rows]), device=policy.device)
+            obs = obs_as_tensor(map_batch(lambda a, r=rows: a[r], all_obs), policy.device)
+            actions = torch.as_tensor(all_actions[rows], device=policy.device)
             if discrete:
                 actions = actions.long().flatten()
             log_prob = policy.get_distribution(obs).log_prob(actions)
@@ -463,7 +468,8 @@ class SelfImitationCallback(BaseCallback):
             self._optimizer.zero_grad()
             loss.backward()
             self._optimizer.step()
-            policy.zero_grad(set_to_none=True)  # log_std's and the critic's too: the algorithm's next step starts clean
+            for param in self._policy_params:  # log_std's and the critic's too: the algorithm's next step starts clean
+                param.grad = None  # policy.zero_grad(set_to_none=True) without walking the modules
             losses.append(float(loss.detach()))
         policy.set_training_mode(False)
         mean = float(np.mean(losses))

@@ -308,6 +308,40 @@ def test_self_imitation_trains_the_actor_only_and_raises_the_likelihood() -> Non
     assert all(torch.equal(a, b) for k, (a, b) in _pairs(before, model.policy.state_dict()) if "value" in k)
 
 
+def test_self_imitation_steps_are_those_of_stacking_each_minibatch() -> None:
+    """update() stacks the stored transitions once and takes each minibatch from them: the same
+    draws, losses and weights as stacking each minibatch's own rows, bit for bit."""
+    import torch
+
+    model, callback = _imitating(n_updates=0, batch_size=8, seed=3)
+    reference_model, reference = _imitating(n_updates=0, batch_size=8, seed=3)
+    assert callback.n_transitions > 8
+    callback.n_updates = 5
+    losses = [callback.update() for _ in range(2)]
+
+    policy = reference_model.policy
+    optimizer = reference._optimizer
+    expected = []
+    for _ in range(2):
+        steps = []
+        policy.set_training_mode(True)
+        for _ in range(5):
+            n = len(reference.actions)
+            rows = reference._rng.choice(n, size=min(8, n), replace=False)
+            obs = torch.as_tensor(np.stack([reference.observations[j] for j in rows]))
+            actions = torch.as_tensor(np.stack([reference.actions[j] for j in rows]))
+            loss = torch.clamp(-policy.get_distribution(obs).log_prob(actions), max=reference.max_nlogp).mean()
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            policy.zero_grad(set_to_none=True)
+            steps.append(float(loss.detach()))
+        policy.set_training_mode(False)
+        expected.append(float(np.mean(steps)))
+    assert losses == expected
+    assert all(torch.equal(a, b) for _, (a, b) in _pairs(model.policy.state_dict(), policy.state_dict()))
+
+
 def _pairs(a: dict, b: dict) -> list:
     return [(k, (a[k], b[k])) for k in a]
 
