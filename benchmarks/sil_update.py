@@ -1,6 +1,7 @@
 """What stacking the stored transitions once per update saves
-:meth:`~sb3_latent_bonus.callbacks.SelfImitationCallback.update`: its time against the same
-steps with each minibatch stacked from its own rows and the gradients cleared by
+:meth:`~sb3_latent_bonus.callbacks.SelfImitationCallback.update` (it does so where its
+minibatches take at least half as many rows as are stored): its time against the same steps
+with each minibatch stacked from its own rows and the gradients cleared by
 ``policy.zero_grad`` (how 0.4 took them before), on a buffer of the pusher's observations and
 the ``paper-ppo`` preset's policy, interleaved ``--rounds`` times.
 
@@ -65,10 +66,10 @@ def main() -> None:
     for _ in range(args.transitions):
         sil.observations.append(rng.standard_normal(obs_dim).astype(np.float32))
         sil.actions.append(rng.uniform(low, high).astype(np.float32))
-    times: dict[str, list[float]] = {"stacked once (update)": [], "stacked per minibatch": []}
+    times: dict[str, list[float]] = {"update()": [], "stacked per minibatch": []}
     for _ in range(args.rounds):
         for name, fn in (
-            ("stacked once (update)", sil.update),
+            ("update()", sil.update),
             ("stacked per minibatch", lambda: _stacking_update(sil, model)),
         ):
             t0 = time.perf_counter()
@@ -81,7 +82,7 @@ def main() -> None:
     )
     for name, m in medians.items():
         print(f"  {name}: {m:.3f} s per update")
-    print(f"ratio: {medians['stacked per minibatch'] / medians['stacked once (update)']:.2f}x")
+    print(f"ratio: {medians['stacked per minibatch'] / medians['update()']:.2f}x")
 
 
 if __name__ == "__main__":

@@ -452,15 +452,23 @@ class SelfImitationCallback(BaseCallback):
         policy = cast(ActorCriticPolicy, self.model.policy)
         discrete = isinstance(self.model.action_space, spaces.Discrete)
         losses = []
-        # every stored transition stacked once per update, then each minibatch taken from it:
-        # the same rows and values as stacking each minibatch's rows, in a fraction of the time
         n = len(self.actions)
-        all_obs, all_actions = stack_batches(self.observations), np.stack(self.actions)
+        batch = min(self.batch_size, n)
+        # Where the minibatches take more rows than are stored (up to twice as many: one stack is
+        # cheaper per row), stack every stored transition once and take each minibatch from that;
+        # else stack each minibatch's own rows. The same values either way.
+        once = n <= 2 * self.n_updates * batch
+        all_obs = stack_batches(self.observations) if once else None
+        all_actions = np.stack(self.actions) if once else None
         policy.set_training_mode(True)
         for _ in range(self.n_updates):
-            rows = self._rng.choice(n, size=min(self.batch_size, n), replace=False)
-            obs = obs_as_tensor(map_batch(lambda a, r=rows: a[r], all_obs), policy.device)
-            actions = torch.as_tensor(all_actions[rows], device=policy.device)
+            rows = self._rng.choice(n, size=batch, replace=False)
+            if all_obs is not None and all_actions is not None:
+                obs = obs_as_tensor(map_batch(lambda a, r=rows: a[r], all_obs), policy.device)
+                actions = torch.as_tensor(all_actions[rows], device=policy.device)
+            else:
+                obs = obs_as_tensor(stack_batches([self.observations[j] for j in rows]), policy.device)
+                actions = torch.as_tensor(np.stack([self.actions[j] for j in rows]), device=policy.device)
             if discrete:
                 actions = actions.long().flatten()
             log_prob = policy.get_distribution(obs).log_prob(actions)

@@ -308,15 +308,17 @@ def test_self_imitation_trains_the_actor_only_and_raises_the_likelihood() -> Non
     assert all(torch.equal(a, b) for k, (a, b) in _pairs(before, model.policy.state_dict()) if "value" in k)
 
 
-def test_self_imitation_steps_are_those_of_stacking_each_minibatch() -> None:
-    """update() stacks the stored transitions once and takes each minibatch from them: the same
-    draws, losses and weights as stacking each minibatch's own rows, bit for bit."""
+@pytest.mark.parametrize("n_updates", [5, 1])
+def test_self_imitation_steps_are_those_of_stacking_each_minibatch(n_updates: int) -> None:
+    """update() stacks the stored transitions once and takes each minibatch from them (5 steps
+    of 8 on 36 transitions) or stacks each minibatch's rows (1 step): either way the same draws,
+    losses and weights as the plain per-minibatch loop, bit for bit."""
     import torch
 
-    model, callback = _imitating(n_updates=0, batch_size=8, seed=3)
-    reference_model, reference = _imitating(n_updates=0, batch_size=8, seed=3)
-    assert callback.n_transitions > 8
-    callback.n_updates = 5
+    model, callback = _imitating(n_updates=0, batch_size=8, seed=3, steps=60)
+    reference_model, reference = _imitating(n_updates=0, batch_size=8, seed=3, steps=60)
+    assert callback.n_transitions == 36 and (36 <= 2 * n_updates * 8) == (n_updates == 5)
+    callback.n_updates = n_updates
     losses = [callback.update() for _ in range(2)]
 
     policy = reference_model.policy
@@ -325,7 +327,7 @@ def test_self_imitation_steps_are_those_of_stacking_each_minibatch() -> None:
     for _ in range(2):
         steps = []
         policy.set_training_mode(True)
-        for _ in range(5):
+        for _ in range(n_updates):
             n = len(reference.actions)
             rows = reference._rng.choice(n, size=min(8, n), replace=False)
             obs = torch.as_tensor(np.stack([reference.observations[j] for j in rows]))
