@@ -4,6 +4,7 @@ a rollout length that changes once episodes succeed, and a cap on the action std
 
 from __future__ import annotations
 
+import operator
 import os
 from pathlib import Path
 from typing import Any, cast
@@ -464,7 +465,7 @@ class SelfImitationCallback(BaseCallback):
         for _ in range(self.n_updates):
             rows = self._rng.choice(n, size=batch, replace=False)
             if all_obs is not None and all_actions is not None:
-                obs = obs_as_tensor(map_batch(lambda a, r=rows: a[r], all_obs), policy.device)
+                obs = obs_as_tensor(map_batch(operator.itemgetter(rows), all_obs), policy.device)
                 actions = torch.as_tensor(all_actions[rows], device=policy.device)
             else:
                 obs = obs_as_tensor(stack_batches([self.observations[j] for j in rows]), policy.device)

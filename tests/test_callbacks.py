@@ -317,7 +317,7 @@ def test_self_imitation_steps_are_those_of_stacking_each_minibatch(n_updates: in
 
     model, callback = _imitating(n_updates=0, batch_size=8, seed=3, steps=60)
     reference_model, reference = _imitating(n_updates=0, batch_size=8, seed=3, steps=60)
-    assert callback.n_transitions == 36 and (36 <= 2 * n_updates * 8) == (n_updates == 5)
+    assert callback.n_transitions == 36 and (2 * n_updates * 8 >= 36) == (n_updates == 5)
     callback.n_updates = n_updates
     losses = [callback.update() for _ in range(2)]
 
