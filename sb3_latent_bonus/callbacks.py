@@ -455,9 +455,9 @@ class SelfImitationCallback(BaseCallback):
         losses = []
         n = len(self.actions)
         batch = min(self.batch_size, n)
-        # Where the minibatches take more rows than are stored (up to twice as many: one stack is
-        # cheaper per row), stack every stored transition once and take each minibatch from that;
-        # else stack each minibatch's own rows. The same values either way.
+        # Where the minibatches take at least half as many rows as are stored (one stack of all
+        # rows costs less per row than many small ones), stack every stored transition once and
+        # take each minibatch from that; else stack each minibatch's own rows. The same values.
         once = n <= 2 * self.n_updates * batch
         all_obs = stack_batches(self.observations) if once else None
         all_actions = np.stack(self.actions) if once else None
