@@ -455,21 +455,24 @@ class SelfImitationCallback(BaseCallback):
         losses = []
         n = len(self.actions)
         batch = min(self.batch_size, n)
-        # Where the minibatches take at least half as many rows as are stored (one stack of all
-        # rows costs less per row than many small ones), stack every stored transition once and
-        # take each minibatch from that; else stack each minibatch's own rows. The same values.
-        once = n <= 2 * self.n_updates * batch
-        all_obs = stack_batches(self.observations) if once else None
-        all_actions = np.stack(self.actions) if once else None
+        if n <= 2 * self.n_updates * batch:
+            # The minibatches take at least half as many rows as are stored: one stack of every
+            # stored transition costs less per row than many small ones. The same values.
+            all_obs, all_actions = stack_batches(self.observations), np.stack(self.actions)
+
+            def take(rows: np.ndarray) -> tuple[Any, np.ndarray]:
+                return map_batch(operator.itemgetter(rows), all_obs), all_actions[rows]
+
+        else:
+
+            def take(rows: np.ndarray) -> tuple[Any, np.ndarray]:
+                return stack_batches([self.observations[j] for j in rows]), np.stack([self.actions[j] for j in rows])
+
         policy.set_training_mode(True)
         for _ in range(self.n_updates):
-            rows = self._rng.choice(n, size=batch, replace=False)
-            if all_obs is not None and all_actions is not None:
-                obs = obs_as_tensor(map_batch(operator.itemgetter(rows), all_obs), policy.device)
-                actions = torch.as_tensor(all_actions[rows], device=policy.device)
-            else:
-                obs = obs_as_tensor(stack_batches([self.observations[j] for j in rows]), policy.device)
-                actions = torch.as_tensor(np.stack([self.actions[j] for j in rows]), device=policy.device)
+            batch_obs, batch_actions = take(self._rng.choice(n, size=batch, replace=False))
+            obs = obs_as_tensor(batch_obs, policy.device)
+            actions = torch.as_tensor(batch_actions, device=policy.device)
             if discrete:
                 actions = actions.long().flatten()
             log_prob = policy.get_distribution(obs).log_prob(actions)

@@ -292,8 +292,9 @@ def test_encoder_kwargs_name_train_encoder_arguments_and_reach_the_training(
     from sb3_latent_bonus.experiments import pipeline
     from sb3_latent_bonus.experiments.benchmark import ENCODER_KWARGS
 
-    settable = set(inspect.signature(train_encoder).parameters) - {"dataset", "epochs", "input_indices", "progress"}
-    assert set(ENCODER_KWARGS) == settable
+    assert {"latent_dim", "hidden", "head_hidden", "lr", "seed"} <= set(ENCODER_KWARGS)
+    assert set(ENCODER_KWARGS) <= set(inspect.signature(train_encoder).parameters)
+    assert not {"dataset", "epochs", "input_indices", "progress"} & set(ENCODER_KWARGS)
     with pytest.raises(ValueError, match=r"encoder_kwargs has unknown keys \['epochs'\].*encoder_epochs"):
         replace(TINY, encoder_kwargs={"epochs": 3})
     config = replace(TINY, encoder_kwargs={"latent_dim": 2, "hidden": [32]})

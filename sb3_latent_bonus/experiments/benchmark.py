@@ -9,6 +9,7 @@ holds results is never redone, so a long preset can be completed over several si
 
 from __future__ import annotations
 
+import inspect
 import json
 import time
 import warnings
@@ -20,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from sb3_latent_bonus.backends import BACKENDS, import_ray, run_jobs
+from sb3_latent_bonus.encoder import MultiHeadRewardNet, train_encoder
 from sb3_latent_bonus.experiments.aggregate import probability_of_improvement, stratified_bootstrap_ci
 from sb3_latent_bonus.experiments.methods import METHODS as METHOD_TABLE
 from sb3_latent_bonus.experiments.run import METHODS, RESULTS_FILE, RunSpec, run_one
@@ -29,20 +31,10 @@ TASK_SETS = ("new", "validation")
 #: the methods with a state bonus (those ``bonus_kwargs`` reach).
 BONUS_METHODS = tuple(name for name, m in METHOD_TABLE.items() if m.state_bonus)
 #: the arguments of :func:`~sb3_latent_bonus.encoder.train_encoder` a grid's ``encoder_kwargs``
-#: may set (``epochs`` is ``encoder_epochs``; the inputs are the prior tasks' entries but the goal).
-ENCODER_KWARGS = (
-    "latent_dim",
-    "hidden",
-    "head_hidden",
-    "steps_per_epoch",
-    "batch_size",
-    "lr",
-    "weight_decay",
-    "rewarded_fraction",
-    "val_fraction",
-    "patience",
-    "seed",
-)
+#: may set: all but the data, its inputs (the prior tasks' entries but the goal), ``progress``
+#: and ``epochs`` (which is ``encoder_epochs``).
+_ENCODER_PARAMETERS = inspect.signature(train_encoder).parameters
+ENCODER_KWARGS = tuple(p for p in _ENCODER_PARAMETERS if p not in {"dataset", "input_indices", "progress", "epochs"})
 
 
 def task_ids(task_set: str, n: int) -> tuple[int, ...]:
@@ -203,14 +195,9 @@ def run_specs(config: BenchmarkConfig, encoder: str | None) -> list[RunSpec]:
 def _check_encoder_sizes(path: Path, encoder_kwargs: dict[str, Any]) -> None:
     """Refuse an ``encoder.pt`` whose sizes are not those ``encoder_kwargs`` asks for (e.g. one
     copied in from another grid), rather than run the latent method on the wrong encoder."""
-    import inspect
-
-    from sb3_latent_bonus.encoder import MultiHeadRewardNet, train_encoder
-
-    defaults = inspect.signature(train_encoder).parameters
     stored = MultiHeadRewardNet.load(path).config
     for key in ("latent_dim", "hidden", "head_hidden"):
-        wanted = encoder_kwargs.get(key, defaults[key].default)
+        wanted = encoder_kwargs.get(key, _ENCODER_PARAMETERS[key].default)
         if key == "hidden":
             wanted = [int(h) for h in wanted]
         if stored[key] != wanted:
