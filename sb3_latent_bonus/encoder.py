@@ -438,8 +438,28 @@ def train_encoder(
         "history": history.to_dict(),
         "val_fraction": val_fraction,
         "split_seed": seed,
+        "trained_with": training_environment(),
     }
     return net, history
+
+
+def training_environment() -> dict[str, str | int]:
+    """What decides a training's floating-point rounding besides its data and seeds: the
+    versions of this package, torch and NumPy, torch's CPU kernel level and thread count.
+
+    Training repeats bit for bit on one machine; on another CPU or library build its rounding
+    differs from the first epoch on and grows over the epochs (the docs page *Experiments* has
+    the measured case), so a saved encoder records these.
+    """
+    from sb3_latent_bonus import __version__
+
+    return {
+        "sb3_latent_bonus": __version__,
+        "torch": str(torch.__version__),  # a TorchVersion, which weights_only loading refuses
+        "numpy": str(np.__version__),
+        "cpu_capability": str(torch.backends.cpu.get_cpu_capability()),
+        "torch_threads": int(torch.get_num_threads()),
+    }
 
 
 def plot_history(history: EncoderHistory, path: str | Path) -> Path:

@@ -7,7 +7,13 @@ import pytest
 import torch
 
 from sb3_latent_bonus.data import PriorTaskDataset, RolloutWriter
-from sb3_latent_bonus.encoder import EncoderFeatures, MultiHeadRewardNet, plot_history, train_encoder
+from sb3_latent_bonus.encoder import (
+    EncoderFeatures,
+    MultiHeadRewardNet,
+    plot_history,
+    train_encoder,
+    training_environment,
+)
 from sb3_latent_bonus.features import feature_map_from_dict
 from sb3_latent_bonus.inspect_encoder import auc, inspect_feature_map, probe_r2
 from sb3_latent_bonus.serialization import FormatError, save_state
@@ -68,6 +74,8 @@ def test_save_load_round_trip_and_feature_map_in_numpy_matches_torch(trained: tu
     loaded = MultiHeadRewardNet.load(path)
     assert repr(loaded) == repr(net)
     assert loaded.extra["task_ids"] == [0, 1, 2, 3, 4]
+    assert loaded.extra["trained_with"] == training_environment()
+    assert loaded.extra["trained_with"]["torch"] == torch.__version__
     obs = ds.tasks[0].obs[:50]
     fm = EncoderFeatures.load(path)
     np.testing.assert_allclose(fm(obs), fm.to_torch(obs).numpy(), rtol=1e-4, atol=1e-5)
