@@ -2,8 +2,8 @@
 # every run of every method (SelfImitationCallback, 256 steps after every update: on the validation
 # tasks 6 of the 8 PPO pairs that found the reward ended higher with it, none lower; 64 steps
 # changed nothing measurable; docs "Experiments"). The TRPO twin is examples/paper_sil_500k.yaml.
-# 350 runs, about 7 h two at a time on 2 cores (runs with successes to imitate take 75-308 s,
-# and 260-423 s on a task every run solves at once; runs without 53-116 s; on 2026-12-14's
+# 350 runs, about 7.5 h two at a time on 2 cores (runs with successes to imitate take 75-335 s,
+# and 146-492 s on a task nearly every run solves at once; runs without 53-116 s; on 2026-12-14's
 # faster machine up to 165 s and 32-53 s); resumable over several sittings,
 # and every finished run's results.json is kept in docs/results/paper-ppo-sil-500k/runs/.
 #   mkdir -p runs/paper-ppo-sil-500k && cp docs/results/paper-trpo/encoder.pt runs/paper-ppo-sil-500k/
