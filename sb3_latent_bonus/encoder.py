@@ -444,19 +444,23 @@ def train_encoder(
 
 
 def training_environment() -> dict[str, str | int]:
-    """What decides a training's floating-point rounding besides its data and seeds: the
-    versions of this package, torch and NumPy, torch's CPU kernel level and thread count.
+    """What decides a training's floating-point rounding besides its data and seeds: SB3's
+    ``get_system_info`` (OS, Python, SB3, PyTorch, NumPy, Gymnasium versions; what SB3 saves in
+    its model zips), this package's version, torch's CPU kernel level and its thread count.
 
     Training repeats bit for bit on one machine; on another CPU or library build its rounding
     differs from the first epoch on and grows over the epochs (the docs page *Experiments* has
     the measured case), so a saved encoder records these.
     """
+    from stable_baselines3.common.utils import get_system_info
+
     from sb3_latent_bonus import __version__
 
+    # str(): SB3's PyTorch entry is a TorchVersion, which weights_only loading refuses
+    system = {key: str(value) for key, value in get_system_info(print_info=False)[0].items()}
     return {
-        "sb3_latent_bonus": __version__,
-        "torch": str(torch.__version__),  # a TorchVersion, which weights_only loading refuses
-        "numpy": str(np.__version__),
+        **system,
+        "sb3-latent-bonus": __version__,
         "cpu_capability": str(torch.backends.cpu.get_cpu_capability()),
         "torch_threads": int(torch.get_num_threads()),
     }

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+import sb3_latent_bonus
 from sb3_latent_bonus.data import PriorTaskDataset, RolloutWriter
 from sb3_latent_bonus.encoder import (
     EncoderFeatures,
@@ -75,7 +76,8 @@ def test_save_load_round_trip_and_feature_map_in_numpy_matches_torch(trained: tu
     assert repr(loaded) == repr(net)
     assert loaded.extra["task_ids"] == [0, 1, 2, 3, 4]
     assert loaded.extra["trained_with"] == training_environment()
-    assert loaded.extra["trained_with"]["torch"] == torch.__version__
+    assert loaded.extra["trained_with"]["PyTorch"] == torch.__version__
+    assert loaded.extra["trained_with"]["sb3-latent-bonus"] == sb3_latent_bonus.__version__
     obs = ds.tasks[0].obs[:50]
     fm = EncoderFeatures.load(path)
     np.testing.assert_allclose(fm(obs), fm.to_torch(obs).numpy(), rtol=1e-4, atol=1e-5)
