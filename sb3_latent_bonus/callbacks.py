@@ -284,7 +284,12 @@ class SelfImitationCallback(BaseCallback):
     reward SB3 stores may include the bonus), else the step's reward. The steps train the
     actor only (its feature extractor, latent net and action head, and ``log_std`` only with
     ``train_log_std=True``; never the critic), with their own Adam optimizer, so the
-    algorithm's optimizer state is untouched.
+    algorithm's optimizer state is untouched. A policy may supply each step's gradient itself
+    through a method ``imitation_grad_(obs, actions, max_nlogp, train_log_std)`` that sets the
+    ``.grad`` of those parameters for this loss and returns the loss, or ``None`` to leave the
+    step to autograd
+    (:meth:`~sb3_latent_bonus.experiments.algorithms.LeanMlpPolicy.imitation_grad_` writes
+    it out by hand).
     They run when the next rollout starts, that is after each ``train()``, and log
     ``sil/loss``, ``sil/transitions``, ``sil/episodes`` and ``sil/lowest_kept_return``.
     Observations are stored as the policy saw them (under ``VecNormalize``: normalised with
@@ -308,6 +313,9 @@ class SelfImitationCallback(BaseCallback):
         kept actions, as SIL's loss does; off by default, so the action noise stays the
         algorithm's.
     :param seed: of the minibatch draws (default: the algorithm's seed).
+    :param optimizer_kwargs: further arguments of the callback's ``torch.optim.Adam`` (its
+        learning rate is ``learning_rate``), e.g. ``{"fused": True}``: torch's fused kernel,
+        the same update to float rounding and cheaper on CPU (the experiments' runs use it).
     """
 
     def __init__(
@@ -321,6 +329,7 @@ class SelfImitationCallback(BaseCallback):
         keep_best: int | None = None,
         train_log_std: bool = False,
         seed: int | None = None,
+        optimizer_kwargs: dict[str, Any] | None = None,
         verbose: int = 0,
     ) -> None:
         super().__init__(verbose)
@@ -340,6 +349,7 @@ class SelfImitationCallback(BaseCallback):
         self.keep_best = keep_best
         self.train_log_std = bool(train_log_std)
         self.seed = seed
+        self.optimizer_kwargs = _adam_kwargs(optimizer_kwargs, self.learning_rate)
         #: stored transitions: observation batches and actions, episode by episode in the order
         #: they were kept.
         self.observations: list[object] = []
@@ -376,7 +386,7 @@ class SelfImitationCallback(BaseCallback):
                     f"{type(policy).__name__} over {self.model.action_space} has none"
                 )
             params[id(log_std)] = log_std
-        self._optimizer = torch.optim.Adam(list(params.values()), lr=self.learning_rate)
+        self._optimizer = torch.optim.Adam(list(params.values()), lr=self.learning_rate, **self.optimizer_kwargs)
         self._policy_params = list(policy.parameters())  # all of them, cleared after each step
         if self.seed is None and self.model.seed is not None:
             self._rng = np.random.default_rng(self.model.seed)
@@ -468,6 +478,8 @@ class SelfImitationCallback(BaseCallback):
             def take(rows: np.ndarray) -> tuple[Any, np.ndarray]:
                 return stack_batches([self.observations[j] for j in rows]), np.stack([self.actions[j] for j in rows])
 
+        # a policy may write the step's gradient itself (the experiments' LeanMlpPolicy does)
+        manual = getattr(policy, "imitation_grad_", None)
         policy.set_training_mode(True)
         for _ in range(self.n_updates):
             batch_obs, batch_actions = take(self._rng.choice(n, size=batch, replace=False))
@@ -475,10 +487,12 @@ class SelfImitationCallback(BaseCallback):
             actions = torch.as_tensor(batch_actions, device=policy.device)
             if discrete:
                 actions = actions.long().flatten()
-            log_prob = policy.get_distribution(obs).log_prob(actions)
-            loss = torch.clamp(-log_prob, max=self.max_nlogp).mean()
-            self._optimizer.zero_grad()
-            loss.backward()
+            loss = None if manual is None else manual(obs, actions, self.max_nlogp, self.train_log_std)
+            if loss is None:
+                log_prob = policy.get_distribution(obs).log_prob(actions)
+                loss = torch.clamp(-log_prob, max=self.max_nlogp).mean()
+                self._optimizer.zero_grad()
+                loss.backward()
             self._optimizer.step()
             for param in self._policy_params:  # log_std's and the critic's too: the algorithm's next step starts clean
                 param.grad = None  # policy.zero_grad(set_to_none=True) without walking the modules
@@ -487,6 +501,23 @@ class SelfImitationCallback(BaseCallback):
         mean = float(np.mean(losses))
         self.logger.record("sil/loss", mean)
         return mean
+
+
+def _adam_kwargs(optimizer_kwargs: dict[str, Any] | None, learning_rate: float) -> dict[str, Any]:
+    """``optimizer_kwargs`` checked by building a ``torch.optim.Adam`` with them on one tensor."""
+    if optimizer_kwargs is None:
+        return {}
+    if not isinstance(optimizer_kwargs, dict):
+        raise ValueError(
+            f"optimizer_kwargs must be a dict of torch.optim.Adam arguments or None, got {optimizer_kwargs!r}"
+        )
+    if "lr" in optimizer_kwargs or "params" in optimizer_kwargs:
+        raise ValueError("optimizer_kwargs must not hold 'lr' or 'params': the learning rate is learning_rate")
+    try:
+        torch.optim.Adam([torch.zeros(1, requires_grad=True)], lr=learning_rate, **optimizer_kwargs)
+    except (TypeError, ValueError, RuntimeError) as exc:
+        raise ValueError(f"optimizer_kwargs do not fit torch.optim.Adam: {exc}") from None
+    return dict(optimizer_kwargs)
 
 
 class _SuccessCounter(BaseCallback):

@@ -344,6 +344,21 @@ def test_self_imitation_steps_are_those_of_stacking_each_minibatch(n_updates: in
     assert all(torch.equal(a, b) for _, (a, b) in _pairs(model.policy.state_dict(), policy.state_dict()))
 
 
+def test_self_imitation_takes_optimizer_kwargs() -> None:
+    """``{"fused": True}`` makes the callback's Adam torch's fused one: the same steps to
+    float rounding as the default per-tensor loop."""
+    import torch
+
+    fused_model, fused = _imitating(n_updates=0, seed=2, optimizer_kwargs={"fused": True})
+    plain_model, plain = _imitating(n_updates=0, seed=2)
+    assert fused._optimizer is not None and fused._optimizer.param_groups[0]["fused"]
+    assert plain._optimizer is not None and not plain._optimizer.param_groups[0]["fused"]
+    fused.n_updates = plain.n_updates = 10
+    assert fused.update() == pytest.approx(plain.update(), rel=1e-6)
+    for _, (a, b) in _pairs(fused_model.policy.state_dict(), plain_model.policy.state_dict()):
+        torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-7)
+
+
 def _pairs(a: dict, b: dict) -> list:
     return [(k, (a[k], b[k])) for k in a]
 
@@ -425,6 +440,10 @@ def test_keep_best_in_a_learning_run_keeps_the_newest_of_equal_returns() -> None
         ({"max_nlogp": -1}, "max_nlogp must be a number > 0"),
         ({"reward_threshold": "high"}, "reward_threshold must be a number"),
         ({"keep_best": 0}, "keep_best must be an int >= 1"),
+        ({"optimizer_kwargs": [("fused", True)]}, "optimizer_kwargs must be a dict"),
+        ({"optimizer_kwargs": {"lr": 0.1}}, "the learning rate is learning_rate"),
+        ({"optimizer_kwargs": {"momentum": 0.9}}, "optimizer_kwargs do not fit torch.optim.Adam"),
+        ({"optimizer_kwargs": {"betas": (0.9, 1.5)}}, "optimizer_kwargs do not fit torch.optim.Adam"),
     ],
 )
 def test_self_imitation_refuses_bad_arguments(kwargs: dict[str, object], match: str) -> None:

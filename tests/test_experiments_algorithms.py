@@ -508,3 +508,76 @@ def test_other_policies_and_settings_take_sb3s_collect_rollouts(policy: object, 
     assert lean._numpy_actor_critic(lean.rollout_buffer) is not None  # type: ignore[attr-defined]
     other, _ = _set_up("trpo", policy=policy, **kwargs)
     assert other._numpy_actor_critic(other.rollout_buffer) is None  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize("activation", [torch.nn.Tanh, torch.nn.ReLU])
+@pytest.mark.parametrize("train_log_std", [False, True])
+def test_the_hand_written_imitation_gradient_is_autograds(activation: type, train_log_std: bool) -> None:
+    """Self-imitation's clipped negative log-likelihood, some of it above the clip: the same
+    loss as autograd's and, for every actor parameter, the same gradient to rounding; the
+    critic's gradients (and ``log_std``'s unless fitted) are left alone."""
+    from sb3_latent_bonus.experiments.algorithms import FastPPO, LeanMlpPolicy
+
+    model = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, device="cpu", policy_kwargs={"activation_fn": activation})
+    policy = model.policy
+    torch.manual_seed(4)
+    obs, actions = torch.randn(37, 18), 3 * torch.randn(37, 2)
+    max_nlogp = 6.0
+    nlogp = -policy.get_distribution(obs).log_prob(actions)
+    assert (nlogp > max_nlogp).any() and (nlogp < max_nlogp).any()
+    policy.zero_grad(set_to_none=True)
+    expected_loss = torch.clamp(nlogp, max=max_nlogp).mean()
+    expected_loss.backward()
+    expected = {name: p.grad.clone() for name, p in policy.named_parameters() if p.grad is not None}  # type: ignore[union-attr]
+    policy.zero_grad(set_to_none=True)
+
+    loss = policy.imitation_grad_(obs, actions, max_nlogp, train_log_std)  # type: ignore[operator]
+    assert loss is not None
+    torch.testing.assert_close(loss, expected_loss.detach(), rtol=1e-6, atol=0)
+    written = {name for name, p in policy.named_parameters() if p.grad is not None}
+    actor = {name for name in expected if name.startswith(("mlp_extractor.policy_net", "action_net"))}
+    assert written == actor | ({"log_std"} if train_log_std else set())
+    for name, p in policy.named_parameters():
+        if name in written:
+            torch.testing.assert_close(p.grad, expected[name], rtol=1e-5, atol=1e-6, msg=name)
+
+
+def test_self_imitation_with_the_lean_policy_takes_autograds_steps(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A FastPPO run on the pusher with self-imitation: the hand-written step gradient leads to
+    the same imitation losses and weights as autograd's (the fallback, forced here) to
+    rounding; off the lean path the hook declines and autograd runs."""
+    import numpy as np
+    from stable_baselines3.common.logger import configure
+
+    from sb3_latent_bonus.callbacks import SelfImitationCallback
+    from sb3_latent_bonus.experiments.algorithms import FastPPO, LeanMlpPolicy
+
+    def imitated(manual: bool) -> tuple[list[float], dict[str, torch.Tensor]]:
+        model = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, batch_size=128, seed=0, device="cpu")
+        model.set_logger(configure(None, []))
+        sil = SelfImitationCallback(n_updates=0, batch_size=32, seed=1, train_log_std=True)
+        model.learn(256, callback=sil)
+        rng = np.random.default_rng(5)  # the same stored transitions in both runs
+        sil.observations = list(rng.normal(size=(100, 18)).astype(np.float32))
+        sil.actions = list(rng.normal(size=(100, 2)).astype(np.float32))
+        sil.n_updates = 8
+        hand_written, calls = LeanMlpPolicy.imitation_grad_, []
+
+        def hook(*args: Any) -> torch.Tensor | None:
+            calls.append(1)
+            return hand_written(*args) if manual else None
+
+        monkeypatch.setattr(LeanMlpPolicy, "imitation_grad_", hook)
+        losses = [sil.update() for _ in range(3)]
+        monkeypatch.undo()
+        assert len(calls) == 24  # the callback asked the policy at every step
+        assert all(p.grad is None for p in model.policy.parameters())
+        return losses, {k: v.clone() for k, v in model.policy.state_dict().items()}  # type: ignore[misc]
+
+    (ours, our_weights), (theirs, their_weights) = imitated(True), imitated(False)
+    assert ours == pytest.approx(theirs, rel=1e-5)
+    for key, value in their_weights.items():
+        torch.testing.assert_close(our_weights[key], value, rtol=1e-4, atol=1e-6, msg=key)
+
+    other = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, device="cpu", policy_kwargs={"share_features_extractor": False})
+    assert other.policy.imitation_grad_(torch.zeros(2, 18), torch.zeros(2, 2), 5.0, False) is None  # type: ignore[operator]

@@ -171,9 +171,22 @@ def test_runs_write_tensorboard_event_files_with_the_bonus_keys(tmp_path: Path) 
 
 
 @pytest.mark.parametrize("algo", ["trpo", "ppo"])
-def test_self_imitation_is_added_to_a_run_and_logged(tmp_path: Path, algo: str) -> None:
+def test_self_imitation_is_added_to_a_run_and_logged(
+    tmp_path: Path, algo: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from sb3_latent_bonus.callbacks import SelfImitationCallback
+    from sb3_latent_bonus.experiments import run as run_module
     from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
     from sb3_latent_bonus.experiments.diagnose import read_progress
+
+    made: list[SelfImitationCallback] = []
+
+    class Recorded(SelfImitationCallback):
+        def __init__(self, **kwargs: object) -> None:
+            super().__init__(**kwargs)  # type: ignore[arg-type]
+            made.append(self)
+
+    monkeypatch.setitem(run_module._CALLBACK_SETTINGS, "self_imitation", Recorded)
 
     # delta=1 rewards every step: every episode is kept, whole
     spec = RunSpec(
@@ -193,6 +206,10 @@ def test_self_imitation_is_added_to_a_run_and_logged(tmp_path: Path, algo: str) 
     # 4 rollouts of 2 x 64 steps: one 100-step episode per env ended in the second
     np.testing.assert_array_equal(progress["sil/transitions"][1:], [0, 200, 200])
     assert np.isfinite(progress["sil/loss"][-1])  # steps once something was stored
+    # with torch's fused Adam, SELF_IMITATION_DEFAULTS, under the spec's own arguments
+    sil = made[-1]  # the run's (RunSpec's own check builds one too)
+    assert sil.optimizer_kwargs == {"fused": True} and sil.n_updates == 2
+    assert sil._optimizer is not None and sil._optimizer.param_groups[0]["fused"]
     # a grid passes it to every run, whatever the method
     config = BenchmarkConfig(self_imitation={"n_updates": 2})
     assert config.run_spec("full", 1_000_000, 0).self_imitation == {"n_updates": 2}

@@ -35,7 +35,10 @@ profile of a ``paper-ppo`` run put half of it in ``train()``, a third of that in
 backward pass): minibatches indexed from the flattened rollout, the gradient of the whole loss
 written out by hand for :class:`LeanMlpPolicy` (autograd's to float rounding, tested), the
 gradient clip and the fused Adam step called directly (bit for bit, tested). With
-``manual_grad=False`` its update is SB3's bit for bit.
+``manual_grad=False`` its update is SB3's bit for bit. :class:`LeanMlpPolicy` also writes the
+gradient of self-imitation's steps out by hand (``imitation_grad_``, the hook
+:class:`~sb3_latent_bonus.callbacks.SelfImitationCallback` calls; autograd's to float rounding,
+tested): the ``paper-ppo`` grids take 256 of those steps after every update.
 
 Both collect their rollouts through :class:`_LeanRollouts` (since 0.4, ``lean_rollouts=True``):
 SB3's ``collect_rollouts`` step for step, with :class:`LeanMlpPolicy`'s forward pass run in
@@ -587,6 +590,38 @@ class LeanMlpPolicy(ActorCriticPolicy):
         values = F.linear(latent_vf, value_net.weight, value_net.bias)
         entropy = (0.5 + 0.5 * math.log(2 * math.pi) + th.log(std)).sum(dim=1)
         return values, log_prob, entropy
+
+    def imitation_grad_(
+        self, obs: th.Tensor, actions: th.Tensor, max_nlogp: float, train_log_std: bool
+    ) -> th.Tensor | None:
+        """One self-imitation step's gradient written out by hand, the hook
+        :class:`~sb3_latent_bonus.callbacks.SelfImitationCallback` calls instead of autograd.
+
+        Sets the ``.grad`` of the actor's layers and head (and of ``log_std`` with
+        ``train_log_std``) for the loss ``mean(clamp(-log_prob(actions), max=max_nlogp))`` and
+        returns that loss; the critic's gradients are left as they are. The same loss as
+        autograd's and its gradient to float rounding (tested). ``None`` off the lean path or
+        with a bias-free layer: the callback then uses autograd.
+        """
+        if self._lean_layers is None:
+            return None
+        pi, _ = self._lean_layers
+        action_net = self._lean_heads[0]
+        if action_net.bias is None or any(linear.bias is None for linear, _ in pi):
+            return None
+        with th.no_grad():
+            inputs, mean = _mlp_forward(pi, action_net, obs.float().flatten(1))
+            std = th.ones_like(mean) * self.log_std.exp()
+            log_prob = (-((actions - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI).sum(dim=1)
+            nlogp = th.neg(log_prob)
+            loss = th.clamp(nlogp, max=max_nlogp).mean()
+            # d loss / d log_prob: -1/n where the clip lets the gradient through (clamp's own rule)
+            g = ((nlogp <= max_nlogp).to(mean.dtype) * (-1.0 / nlogp.shape[0])).unsqueeze(1)
+            z = (actions - mean) / std
+            _mlp_backward(pi, action_net, inputs, g * z / std)
+            if train_log_std:
+                _set_grad(self.log_std, th.sum, g * (z * z - 1.0), 0)
+        return loss
 
 
 class FastPPO(_LeanRollouts, PPO):

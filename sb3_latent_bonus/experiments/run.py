@@ -46,6 +46,10 @@ ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
 }
 #: the ``policy_kwargs`` every run's policy gets unless its ``algo_kwargs`` says otherwise.
 POLICY_DEFAULTS: dict[str, Any] = {"optimizer_kwargs": {"fused": True}}
+#: the :class:`~sb3_latent_bonus.callbacks.SelfImitationCallback` arguments every run with
+#: ``self_imitation`` gets unless that dict says otherwise: torch's fused Adam, as the policy's
+#: (since 0.4, after the PPO grid at 500k steps; the same steps to float rounding, cheaper on CPU).
+SELF_IMITATION_DEFAULTS: dict[str, Any] = {"optimizer_kwargs": {"fused": True}}
 #: The faster per-run settings measured in the docs, for a config file or ``dataclasses.replace``
 #: of a :class:`RunSpec`: 16 envs x 128 steps, minibatches of 512, Fisher products on every 5th sample.
 FAST_SETTINGS: dict[str, dict[str, Any]] = {
@@ -90,7 +94,8 @@ class RunSpec:
         :class:`~sb3_latent_bonus.bonus.BonusModel`; state-bonus methods only).
     :param self_imitation: arguments of a
         :class:`~sb3_latent_bonus.callbacks.SelfImitationCallback` that the run adds (every
-        method alike; ``{}`` for its defaults), or ``None`` (default) for none.
+        method alike; ``{}`` for its defaults, over :data:`SELF_IMITATION_DEFAULTS`), or
+        ``None`` (default) for none.
     :param rollout_schedule: arguments of a
         :class:`~sb3_latent_bonus.callbacks.RolloutLengthOnSuccess` that the run adds (every
         method alike), e.g. ``{"n_steps": 128}``: rollouts of ``n_steps`` from the first
@@ -344,7 +349,8 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
     for name, cls in _CALLBACK_SETTINGS.items():  # self-imitation first: the std cap clamps after it
         arguments = getattr(spec, name)
         if arguments is not None:
-            callbacks.append(cls(**arguments))
+            defaults = SELF_IMITATION_DEFAULTS if name == "self_imitation" else {}
+            callbacks.append(cls(**{**defaults, **arguments}))
     with single_blas_thread():
         model.learn(spec.total_steps, callback=callbacks)
     model.save(out / "model.zip")
