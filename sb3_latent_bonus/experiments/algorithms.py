@@ -552,6 +552,8 @@ class LeanMlpPolicy(ActorCriticPolicy):
         if lean and pi is not None and vf is not None:
             self._lean_layers = (pi, vf)
         self._lean_heads: tuple[nn.Linear, nn.Linear] = (self.action_net, self.value_net)  # type: ignore[assignment]
+        # for imitation_grad_'s every step (of() costs about 90 us; the parameters are fixed now)
+        self._gaussian_grad = _GaussianMLPGrad.of(self)
 
     def _lean_latents(self, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
         """The actor's and critic's latents, as ``mlp_extractor(extract_features(obs))``."""
@@ -600,27 +602,19 @@ class LeanMlpPolicy(ActorCriticPolicy):
         Sets the ``.grad`` of the actor's layers and head (and of ``log_std`` with
         ``train_log_std``) for the loss ``mean(clamp(-log_prob(actions), max=max_nlogp))`` and
         returns that loss; the critic's gradients are left as they are. The same loss as
-        autograd's and its gradient to float rounding (tested). ``None`` off the lean path or
-        with a bias-free layer: the callback then uses autograd.
+        autograd's and its gradient to float rounding (tested), through the actor's half of
+        the PPO gradient (:class:`_GaussianMLPGrad`). ``None`` where that does not apply (off
+        the lean path, a bias-free layer): the callback then uses autograd.
         """
-        if self._lean_layers is None:
-            return None
-        pi, _ = self._lean_layers
-        action_net = self._lean_heads[0]
-        if action_net.bias is None or any(linear.bias is None for linear, _ in pi):
+        grad = self._gaussian_grad
+        if grad is None:
             return None
         with th.no_grad():
-            inputs, mean = _mlp_forward(pi, action_net, obs.float().flatten(1))
-            std = th.ones_like(mean) * self.log_std.exp()
-            log_prob = (-((actions - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI).sum(dim=1)
+            log_prob, actor = grad.evaluate_actor(obs.float().flatten(1), actions)
             nlogp = th.neg(log_prob)
             loss = th.clamp(nlogp, max=max_nlogp).mean()
             # d loss / d log_prob: -1/n where the clip lets the gradient through (clamp's own rule)
-            g = ((nlogp <= max_nlogp).to(mean.dtype) * (-1.0 / nlogp.shape[0])).unsqueeze(1)
-            z = (actions - mean) / std
-            _mlp_backward(pi, action_net, inputs, g * z / std)
-            if train_log_std:
-                _set_grad(self.log_std, th.sum, g * (z * z - 1.0), 0)
+            grad.set_actor_grad(actor, (nlogp <= max_nlogp).to(nlogp.dtype) * (-1.0 / nlogp.shape[0]), train_log_std)
         return loss
 
 
@@ -853,28 +847,40 @@ class _GaussianMLPGrad:
             if param.grad is None:
                 param.grad = th.zeros_like(param)
 
-    def evaluate(
-        self, obs: th.Tensor, actions: th.Tensor
-    ) -> tuple[th.Tensor, th.Tensor, th.Tensor, tuple[th.Tensor, ...]]:
+    def evaluate(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor, tuple[Any, ...]]:
         """``(values, log_prob, entropy)`` as ``evaluate_actions`` gives them (bit for bit), and
         what :meth:`set_grad` needs. Call it under ``torch.no_grad()``."""
         features = obs.float().flatten(1)
-        pi_inputs, mean = _mlp_forward(self.pi, self.action_net, features)
+        log_prob, actor = self.evaluate_actor(features, actions)
         vf_inputs, values = _mlp_forward(self.vf, self.value_net, features)
+        std = actor[-1]
+        entropy = (0.5 + 0.5 * math.log(2 * math.pi) + th.log(std)).sum(dim=1)
+        return values, log_prob, entropy, (actor, vf_inputs)
+
+    def evaluate_actor(self, features: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, tuple[Any, ...]]:
+        """The actor's half of :meth:`evaluate`: the log-probabilities of ``actions`` given the
+        flattened observations ``features``, and what :meth:`set_actor_grad` needs."""
+        pi_inputs, mean = _mlp_forward(self.pi, self.action_net, features)
         std = th.ones_like(mean) * self.log_std.exp()
         log_prob = (-((actions - mean) ** 2) / (2 * std**2) - std.log() - _LOG_SQRT_2PI).sum(dim=1)
-        entropy = (0.5 + 0.5 * math.log(2 * math.pi) + th.log(std)).sum(dim=1)
-        return values, log_prob, entropy, (pi_inputs, vf_inputs, actions, mean, std)  # type: ignore[return-value]
+        return log_prob, (pi_inputs, actions, mean, std)
+
+    def set_actor_grad(self, actor: tuple[Any, ...], g_log_prob: th.Tensor, with_log_std: bool = True) -> None:
+        """Set the ``.grad`` of the actor's layers and head (and of ``log_std`` with
+        ``with_log_std``) for a loss whose gradient in the log-probabilities is ``g_log_prob``."""
+        pi_inputs, actions, mean, std = actor
+        z = (actions - mean) / std
+        g = g_log_prob.unsqueeze(1)
+        _mlp_backward(self.pi, self.action_net, pi_inputs, g * z / std)
+        if with_log_std:
+            _set_grad(self.log_std, th.sum, g * (z * z - 1.0), 0)
 
     def set_grad(self, cache: tuple[Any, ...], g_log_prob: th.Tensor, g_values: th.Tensor, g_entropy: float) -> None:
         """Set every parameter's ``.grad`` for a loss whose gradient is ``g_log_prob`` in the
         log-probabilities, ``g_values`` in the values (both per sample) and ``g_entropy`` in the
         minibatch's mean entropy."""
-        pi_inputs, vf_inputs, actions, mean, std = cache
-        z = (actions - mean) / std
-        g = g_log_prob.unsqueeze(1)
-        _mlp_backward(self.pi, self.action_net, pi_inputs, g * z / std)
-        _set_grad(self.log_std, th.sum, g * (z * z - 1.0), 0)
+        actor, vf_inputs = cache
+        self.set_actor_grad(actor, g_log_prob)
         if self.log_std.grad is not None:
             self.log_std.grad.add_(g_entropy)
         _mlp_backward(self.vf, self.value_net, vf_inputs, g_values.unsqueeze(1))

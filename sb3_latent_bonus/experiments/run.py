@@ -65,6 +65,8 @@ _CALLBACK_SETTINGS: dict[str, type[BaseCallback]] = {
     "rollout_schedule": RolloutLengthOnSuccess,
     "action_std_cap": MaxActionStd,
 }
+#: the arguments those callbacks get unless a run's own say otherwise.
+_CALLBACK_DEFAULTS: dict[str, dict[str, Any]] = {"self_imitation": SELF_IMITATION_DEFAULTS}
 
 
 @dataclass
@@ -134,7 +136,7 @@ class RunSpec:
             if not isinstance(arguments, dict):
                 raise ValueError(f"{name} must be a dict of arguments or None, got {arguments!r}")
             try:
-                cls(**arguments)  # its own checks name the argument
+                cls(**{**_CALLBACK_DEFAULTS.get(name, {}), **arguments})  # its own checks name the argument
             except TypeError as exc:
                 raise ValueError(f"{name}: {exc}") from exc
         if self.bonus_kwargs and not method.state_bonus:
@@ -349,8 +351,7 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
     for name, cls in _CALLBACK_SETTINGS.items():  # self-imitation first: the std cap clamps after it
         arguments = getattr(spec, name)
         if arguments is not None:
-            defaults = SELF_IMITATION_DEFAULTS if name == "self_imitation" else {}
-            callbacks.append(cls(**{**defaults, **arguments}))
+            callbacks.append(cls(**{**_CALLBACK_DEFAULTS.get(name, {}), **arguments}))
     with single_blas_thread():
         model.learn(spec.total_steps, callback=callbacks)
     model.save(out / "model.zip")
