@@ -69,6 +69,11 @@ _CALLBACK_SETTINGS: dict[str, type[BaseCallback]] = {
 _CALLBACK_DEFAULTS: dict[str, dict[str, Any]] = {"self_imitation": SELF_IMITATION_DEFAULTS}
 
 
+def _callback(name: str, arguments: dict[str, Any]) -> BaseCallback:
+    """The callback a run's ``name`` setting adds: its own ``arguments`` over the defaults."""
+    return _CALLBACK_SETTINGS[name](**{**_CALLBACK_DEFAULTS.get(name, {}), **arguments})
+
+
 @dataclass
 class RunSpec:
     """Everything that defines one run (saved as the run's resolved config).
@@ -129,14 +134,14 @@ class RunSpec:
 
     def __post_init__(self) -> None:
         method = get_method(self.method)
-        for name, cls in _CALLBACK_SETTINGS.items():
+        for name in _CALLBACK_SETTINGS:
             arguments = getattr(self, name)
             if arguments is None:
                 continue
             if not isinstance(arguments, dict):
                 raise ValueError(f"{name} must be a dict of arguments or None, got {arguments!r}")
             try:
-                cls(**{**_CALLBACK_DEFAULTS.get(name, {}), **arguments})  # its own checks name the argument
+                _callback(name, arguments)  # its own checks name the argument
             except TypeError as exc:
                 raise ValueError(f"{name}: {exc}") from exc
         if self.bonus_kwargs and not method.state_bonus:
@@ -348,10 +353,10 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
         logger = Logger(str(out), [*logger.output_formats, make_output_format("tensorboard", str(out / "tb"))])
     model.set_logger(logger)
     callbacks = [recorder, *setup.callbacks]
-    for name, cls in _CALLBACK_SETTINGS.items():  # self-imitation first: the std cap clamps after it
+    for name in _CALLBACK_SETTINGS:  # self-imitation first: the std cap clamps after it
         arguments = getattr(spec, name)
         if arguments is not None:
-            callbacks.append(cls(**{**_CALLBACK_DEFAULTS.get(name, {}), **arguments}))
+            callbacks.append(_callback(name, arguments))
     with single_blas_thread():
         model.learn(spec.total_steps, callback=callbacks)
     model.save(out / "model.zip")
