@@ -23,6 +23,7 @@ from sb3_latent_bonus.callbacks import (
     MaxActionStd,
     RolloutLengthOnSuccess,
     SelfImitationCallback,
+    SettingsOnSuccess,
     VAERetrainCallback,
     find_bonus_models,
 )
@@ -88,6 +89,7 @@ __all__ = [
     "RolloutLengthOnSuccess",
     "RolloutLogger",
     "SelfImitationCallback",
+    "SettingsOnSuccess",
     "SliceFeatures",
     "SuccessGate",
     "VAEDensity",

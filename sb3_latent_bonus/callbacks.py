@@ -1,6 +1,7 @@
 """SB3 callbacks: refit the VAE after every rollout (Algorithm 1), checkpoint the bonus, the
 action-entropy reward bonus of the paper's baselines, self-imitation of successful episodes,
-a rollout length that changes once episodes succeed, and a cap on the action std."""
+a rollout length and algorithm settings that change once episodes succeed, and a cap on the
+action std."""
 
 from __future__ import annotations
 
@@ -671,6 +672,110 @@ class MaxActionStd(_SuccessCounter):
                 log_std.clamp_(max=float(np.log(self.max_std)))  # in place: NumPy views of it stay valid
         self.logger.record("train/std_capped", float(log_std.detach().exp().mean()))
         self.logger.record("train/std_cap_on", float(self.on_from is not None))
+
+
+#: the settings :class:`SettingsOnSuccess` takes that SB3 keeps as schedules (functions of the
+#: remaining progress): set as constant ``FloatSchedule``s (``learning_rate`` as ``lr_schedule``).
+_SCHEDULED_SETTINGS = {"learning_rate": "lr_schedule", "clip_range": "clip_range", "clip_range_vf": "clip_range_vf"}
+#: the numeric settings it takes as they are (those that must be ints: ``_INT_SETTINGS``).
+_PLAIN_SETTINGS = (
+    "target_kl",
+    "ent_coef",
+    "vf_coef",
+    "max_grad_norm",
+    "gamma",
+    "gae_lambda",
+    "cg_damping",
+    "line_search_shrinking_factor",
+)
+_INT_SETTINGS = ("n_epochs", "batch_size", "n_critic_updates", "cg_max_steps", "line_search_max_iter")
+#: the settings a rollout buffer copies at its creation, so they are set on it too.
+_BUFFER_SETTINGS = ("gamma", "gae_lambda")
+
+
+class SettingsOnSuccess(_SuccessCounter):
+    """Change an on-policy algorithm's settings once episodes have reached the reward: for
+    example larger policy steps (PPO's ``learning_rate`` and ``clip_range``, TRPO's
+    ``target_kl``) only once there is a success to learn from.
+
+    On the object pusher's validation tasks, PPO's steps were small (an approximate KL of about
+    0.005 per update) and its found rewards climbed slowly; larger steps from the start
+    converted the runs that found the reward better but found it in fewer runs (docs:
+    "Experiments"). This callback keeps the settings that find the reward until a success and
+    changes them after it. Until the ``n_successes``-th successful episode ends it changes
+    nothing: a run takes the same steps as without it (tested).
+
+    An episode succeeds as for :class:`RolloutLengthOnSuccess`. The rollout in which that
+    episode ends is trained on with the old settings; the new ones apply from the next rollout
+    on, to every later update. ``learning_rate``, ``clip_range`` and ``clip_range_vf`` become
+    constant schedules (SB3 reads them through ``lr_schedule`` and the clip range schedules);
+    ``gamma`` and ``gae_lambda`` are set on the rollout buffer too, which computes the returns.
+    The rollout length is :class:`RolloutLengthOnSuccess`'s (the buffer must be resized). It
+    logs whether the settings have changed (``train/settings_on``).
+
+    :param settings: the new values by attribute name, among ``learning_rate``, ``clip_range``,
+        ``clip_range_vf``, ``target_kl``, ``ent_coef``, ``vf_coef``, ``max_grad_norm``,
+        ``gamma``, ``gae_lambda``, ``cg_damping``, ``line_search_shrinking_factor`` (numbers)
+        and ``n_epochs``, ``batch_size``, ``n_critic_updates``, ``cg_max_steps``,
+        ``line_search_max_iter`` (ints >= 1); each must be a setting of the algorithm trained.
+    :param n_successes: successful episodes that make the change.
+    :param reward_threshold: an episode succeeds when its extrinsic return exceeds this.
+    """
+
+    def __init__(
+        self, settings: dict[str, float], n_successes: int = 1, reward_threshold: float = 0.0, verbose: int = 0
+    ) -> None:
+        known = (*_SCHEDULED_SETTINGS, *_PLAIN_SETTINGS, *_INT_SETTINGS)
+        if not isinstance(settings, dict) or not settings:
+            raise ValueError(f"settings must be a non-empty dict of setting names to values, got {settings!r}")
+        unknown = sorted(str(k) for k in settings if k not in known)
+        if unknown:
+            raise ValueError(f"settings has unknown names {unknown}; known: {list(known)} (the rollout length: RolloutLengthOnSuccess)")
+        for name, value in settings.items():
+            if name in _INT_SETTINGS:
+                _positive_int(f"settings[{name!r}]", value)
+            elif isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+                raise ValueError(f"settings[{name!r}] must be a number >= 0, got {value!r}")
+        self.settings = dict(settings)
+        self.n_successes = _positive_int("n_successes", n_successes)
+        super().__init__(reward_threshold, verbose)
+        #: the env step from which the new settings apply (``None``: not yet).
+        self.switched_at: int | None = None
+        self._pending = False
+
+    def _init_callback(self) -> None:
+        super()._init_callback()
+        missing = [name for name in self.settings if not hasattr(self.model, _SCHEDULED_SETTINGS.get(name, name))]
+        if missing:
+            raise ValueError(
+                f"settings {missing} are not settings of {type(self.model).__name__}; pass only its own "
+                "(e.g. clip_range for PPO, target_kl for TRPO)"
+            )
+
+    def _on_rollout_end(self) -> None:
+        if self.switched_at is None and self.successes >= self.n_successes:
+            self.switched_at = self.model.num_timesteps
+            self._pending = True  # this rollout is trained on as it was collected
+        self.logger.record("train/settings_on", float(self.switched_at is not None and not self._pending))
+
+    def _on_rollout_start(self) -> None:
+        if not self._pending:
+            return
+        from stable_baselines3.common.utils import FloatSchedule
+
+        model = self.model
+        for name, value in self.settings.items():
+            if name in _SCHEDULED_SETTINGS:
+                if name == "learning_rate":
+                    model.learning_rate = float(value)
+                setattr(model, _SCHEDULED_SETTINGS[name], FloatSchedule(float(value)))
+            else:
+                setattr(model, name, value if name in _INT_SETTINGS else float(value))
+                if name in _BUFFER_SETTINGS:
+                    setattr(model.rollout_buffer, name, float(value))  # type: ignore[attr-defined]
+        self._pending = False
+        if self.verbose:
+            print(f"SettingsOnSuccess: {self.settings} from step {model.num_timesteps}")
 
 
 def _copy_row(batch: Any, i: int) -> Any:

@@ -267,6 +267,10 @@ def test_the_table_names_the_callbacks_and_the_keyword_settings() -> None:
         ),
         (replace(plain, action_std_cap={"max_std": 0.5}), "(8 envs x 256 steps, action std at most 0.5);"),
         (
+            replace(plain, success_settings={"settings": {"learning_rate": 0.001, "clip_range": 0.4}}),
+            "(8 envs x 256 steps, learning_rate 0.001, clip_range 0.4 after the first success);",
+        ),
+        (
             replace(plain, self_imitation={"n_updates": 64, "keep_best": 10}),
             "(8 envs x 256 steps, self-imitation of 64 steps per update of the 10 best episodes);",
         ),

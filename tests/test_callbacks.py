@@ -713,3 +713,107 @@ def test_max_action_std_needs_a_state_independent_gaussian_policy() -> None:
     sde = PPO("MlpPolicy", DummyVecEnv([CounterEnv]), n_steps=16, batch_size=16, use_sde=True, device="cpu")
     with pytest.raises(ValueError, match="use_sde=False"):
         sde.learn(16, callback=MaxActionStd(max_std=1.0))
+
+
+class _RolloutSettings(BaseCallback):
+    """After every rollout, before its update: the learning rate, clip range, target KL and GAE
+    lambda the update will use."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.seen: list[tuple[float, float | None, float | None, float]] = []
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        model = self.model
+        clip = getattr(model, "clip_range", None)
+        self.seen.append(
+            (
+                model.lr_schedule(1.0),
+                None if clip is None else clip(1.0),
+                getattr(model, "target_kl", None),
+                model.rollout_buffer.gae_lambda,  # type: ignore[attr-defined]
+            )
+        )
+
+
+def _settings_run(algo_cls: type, env_fn: object = CounterEnv, steps: int = 60, **kwargs: object) -> tuple:
+    """``algo_cls`` on 2 CounterEnvs (length 5, every episode rewarded) with rollouts of 10
+    steps per env, a settings recorder and a SettingsOnSuccess(**kwargs) (none if empty)."""
+    from sb3_latent_bonus import SettingsOnSuccess
+
+    extra = {"batch_size": 4, "n_epochs": 1} if algo_cls is PPO else {"batch_size": 4} if algo_cls is TRPO else {}
+    model = algo_cls("MlpPolicy", DummyVecEnv([env_fn] * 2), n_steps=10, seed=0, device="cpu", **extra)
+    model.set_logger(configure(None, []))
+    seen = _RolloutSettings()
+    change = SettingsOnSuccess(**kwargs) if kwargs else None  # type: ignore[arg-type]
+    model.learn(steps, callback=[seen] if change is None else [seen, change])
+    return model, change, seen.seen
+
+
+@pytest.mark.parametrize(
+    ("algo_cls", "settings", "before", "after"),
+    [
+        (PPO, {"learning_rate": 1e-3, "clip_range": 0.4, "gae_lambda": 0.9}, (3e-4, 0.2, None, 0.95), (1e-3, 0.4, None, 0.9)),
+        (PPO, {"target_kl": 0.01}, (3e-4, 0.2, None, 0.95), (3e-4, 0.2, 0.01, 0.95)),
+        (TRPO, {"target_kl": 0.05, "learning_rate": 3e-3}, (1e-3, None, 0.01, 0.95), (3e-3, None, 0.05, 0.95)),
+    ],
+)
+def test_settings_change_from_the_rollout_after_the_first_success(
+    algo_cls: type, settings: dict, before: tuple, after: tuple
+) -> None:
+    """The first episodes end in the first rollout of 2 x 10 steps: its update has the old
+    settings, every later one the new; the optimizer's learning rate follows."""
+    model, change, seen = _settings_run(algo_cls, settings=settings)
+    assert seen == [before, after, after]
+    assert change.switched_at == 20
+    assert model.policy.optimizer.param_groups[0]["lr"] == after[0]
+
+
+def test_settings_change_nothing_without_a_success() -> None:
+    import torch
+
+    never = partial(CounterEnv, rewarded_step=99)
+    model, change, seen = _settings_run(PPO, never, settings={"learning_rate": 1e-2, "clip_range": 0.5})
+    plain, _, _ = _settings_run(PPO, never)
+    assert change.switched_at is None and change.successes == 0
+    assert {s[:2] for s in seen} == {(3e-4, 0.2)}
+    for (name, a), b in zip(model.policy.state_dict().items(), plain.policy.state_dict().values()):
+        assert torch.equal(a, b), name
+
+
+def test_settings_wait_for_n_successes() -> None:
+    # 4 episodes end in the first rollout, 8 by the second: the change comes after the second
+    _, change, seen = _settings_run(PPO, settings={"clip_range": 0.4}, n_successes=5)
+    assert [s[1] for s in seen] == [0.2, 0.2, 0.4]
+    assert change.switched_at == 40
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"settings": {}}, "settings must be a non-empty dict"),
+        ({"settings": [("clip_range", 0.4)]}, "settings must be a non-empty dict"),
+        ({"settings": {"n_steps": 128}}, r"unknown names \['n_steps'\].*RolloutLengthOnSuccess"),
+        ({"settings": {"clip_range": -0.1}}, r"settings\['clip_range'\] must be a number >= 0"),
+        ({"settings": {"target_kl": True}}, r"settings\['target_kl'\] must be a number >= 0"),
+        ({"settings": {"n_epochs": 2.0}}, r"settings\['n_epochs'\] must be an int >= 1"),
+        ({"settings": {"clip_range": 0.4}, "n_successes": 0}, "n_successes must be an int >= 1"),
+        ({"settings": {"clip_range": 0.4}, "reward_threshold": None}, "reward_threshold must be a number"),
+    ],
+)
+def test_settings_on_success_refuses_bad_arguments(kwargs: dict[str, object], match: str) -> None:
+    from sb3_latent_bonus import SettingsOnSuccess
+
+    with pytest.raises(ValueError, match=match):
+        SettingsOnSuccess(**kwargs)  # type: ignore[arg-type]
+
+
+def test_settings_on_success_refuses_settings_the_algorithm_lacks() -> None:
+    from sb3_latent_bonus import SettingsOnSuccess
+
+    model = TRPO("MlpPolicy", DummyVecEnv([CounterEnv]), n_steps=10, batch_size=10, device="cpu")
+    with pytest.raises(ValueError, match=r"settings \['clip_range'\] are not settings of TRPO"):
+        model.learn(10, callback=SettingsOnSuccess(settings={"clip_range": 0.4}))

@@ -78,6 +78,8 @@ def test_summarise_by_hand() -> None:
         ({"method": "none", "rollout_schedule": {}}, "rollout_schedule: .*missing 1 required"),
         ({"method": "none", "action_std_cap": {"max_std": -1}}, "max_std must be a number > 0"),
         ({"method": "none", "action_std_cap": {"std": 1}}, "action_std_cap: .*unexpected keyword argument 'std'"),
+        ({"method": "none", "success_settings": {"settings": {"lr": 1e-3}}}, r"unknown names \['lr'\]"),
+        ({"method": "none", "success_settings": {"target_kl": 0.05}}, "success_settings: .*unexpected keyword"),
     ],
 )
 def test_bad_specs(kwargs: dict, match: str) -> None:
@@ -264,6 +266,36 @@ def test_an_action_std_cap_is_added_to_a_run_and_logged(tmp_path: Path) -> None:
     np.testing.assert_array_equal(progress["train/std_cap_on"], [1, 1, 1, 1])
     config = BenchmarkConfig(action_std_cap={"max_std": 1.0, "n_successes": 1})
     assert config.run_spec("none", 1_000_000, 0).action_std_cap == {"max_std": 1.0, "n_successes": 1}
+
+
+@pytest.mark.parametrize(("algo", "settings"), [("trpo", {"target_kl": 0.05}), ("ppo", {"clip_range": 0.4})])
+def test_success_settings_are_added_to_a_run_and_logged(tmp_path: Path, algo: str, settings: dict) -> None:
+    from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
+    from sb3_latent_bonus.experiments.diagnose import read_progress
+
+    # delta=1 rewards every step: the first episodes (100 steps) end in the second rollout of
+    # 64 steps per env, which is trained on with the old settings
+    spec = RunSpec(
+        method="oracle",
+        algo=algo,
+        total_steps=512,
+        n_envs=2,
+        n_steps=64,
+        env_kwargs={"delta": 1.0},
+        algo_kwargs={"batch_size": 32},
+        success_settings={"settings": settings},
+    )
+    result = run_one(spec, tmp_path / "r")
+    progress = read_progress(tmp_path / "r" / "progress.csv")
+    import numpy as np
+
+    np.testing.assert_array_equal(progress["train/settings_on"], [0, 0, 1, 1])
+    if algo == "ppo":
+        # a row's train/ keys are the update before it (SB3 dumps before it trains)
+        np.testing.assert_array_equal(progress["train/clip_range"], [np.nan, 0.2, 0.2, 0.4])
+    assert result["spec"]["success_settings"] == {"settings": settings}
+    config = BenchmarkConfig(success_settings={"settings": {"target_kl": 0.05}})
+    assert config.run_spec("none", 1_000_000, 0).success_settings == {"settings": {"target_kl": 0.05}}
 
 
 def test_a_run_trains_on_one_blas_thread(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -82,6 +82,9 @@ class BenchmarkConfig:
     :param action_std_cap: arguments of the :class:`~sb3_latent_bonus.callbacks.MaxActionStd`
         every run adds (every method alike), e.g. ``{"max_std": 1.0, "n_successes": 1}``, or
         ``None`` (default) for none.
+    :param success_settings: arguments of the
+        :class:`~sb3_latent_bonus.callbacks.SettingsOnSuccess` every run adds (every method
+        alike), e.g. ``{"settings": {"target_kl": 0.05}}``, or ``None`` (default) for none.
     :param encoder_kwargs: more arguments of :func:`~sb3_latent_bonus.encoder.train_encoder`
         for the latent method's encoder (e.g. ``{"latent_dim": 2}``), trained on the grid's
         prior tasks; ``encoder_epochs`` sets its epochs. An ``encoder.pt`` already in the
@@ -108,6 +111,7 @@ class BenchmarkConfig:
     self_imitation: dict[str, Any] | None = None
     rollout_schedule: dict[str, Any] | None = None
     action_std_cap: dict[str, Any] | None = None
+    success_settings: dict[str, Any] | None = None
     encoder_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -149,6 +153,7 @@ class BenchmarkConfig:
             self_imitation=None if self.self_imitation is None else dict(self.self_imitation),
             rollout_schedule=None if self.rollout_schedule is None else dict(self.rollout_schedule),
             action_std_cap=None if self.action_std_cap is None else dict(self.action_std_cap),
+            success_settings=None if self.success_settings is None else dict(self.success_settings),
         )
 
     @classmethod
@@ -468,6 +473,12 @@ def markdown_table(summary: dict[str, Any]) -> str:
 
         cap = MaxActionStd(**c["action_std_cap"])
         vec += f", action std at most {cap.max_std:g}{_after_successes(cap.n_successes)}"
+    if c.get("success_settings") is not None:
+        from sb3_latent_bonus.callbacks import SettingsOnSuccess
+
+        change = SettingsOnSuccess(**c["success_settings"])
+        values = ", ".join(f"{k} {v:g}" for k, v in change.settings.items())
+        vec += f", {values}{_after_successes(change.n_successes)}"
     for name in ("algo_kwargs", "bonus_kwargs", "env_kwargs", "encoder_kwargs"):
         if c.get(name):
             vec += f", {name} {json.dumps(c[name], sort_keys=True)}"

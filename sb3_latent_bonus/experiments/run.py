@@ -14,7 +14,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
-from sb3_latent_bonus.callbacks import MaxActionStd, RolloutLengthOnSuccess, SelfImitationCallback
+from sb3_latent_bonus.callbacks import MaxActionStd, RolloutLengthOnSuccess, SelfImitationCallback, SettingsOnSuccess
 from sb3_latent_bonus.envs.tasks import NEW_TASK_ID_OFFSET
 from sb3_latent_bonus.experiments.methods import METHODS as METHOD_TABLE
 from sb3_latent_bonus.experiments.methods import get_method
@@ -64,6 +64,7 @@ _CALLBACK_SETTINGS: dict[str, type[BaseCallback]] = {
     "self_imitation": SelfImitationCallback,
     "rollout_schedule": RolloutLengthOnSuccess,
     "action_std_cap": MaxActionStd,
+    "success_settings": SettingsOnSuccess,
 }
 #: the arguments those callbacks get unless a run's own say otherwise.
 _CALLBACK_DEFAULTS: dict[str, dict[str, Any]] = {"self_imitation": SELF_IMITATION_DEFAULTS}
@@ -110,6 +111,10 @@ class RunSpec:
     :param action_std_cap: arguments of a :class:`~sb3_latent_bonus.callbacks.MaxActionStd`
         that the run adds (every method alike), e.g. ``{"max_std": 1.0, "n_successes": 1}``;
         ``None`` (default): no cap.
+    :param success_settings: arguments of a
+        :class:`~sb3_latent_bonus.callbacks.SettingsOnSuccess` that the run adds (every method
+        alike), e.g. ``{"settings": {"learning_rate": 1e-3, "clip_range": 0.4}}``: the
+        algorithm's settings from the first successful episode on; ``None`` (default): none.
     """
 
     method: str
@@ -131,6 +136,7 @@ class RunSpec:
     self_imitation: dict[str, Any] | None = None
     rollout_schedule: dict[str, Any] | None = None
     action_std_cap: dict[str, Any] | None = None
+    success_settings: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         method = get_method(self.method)
