@@ -730,7 +730,8 @@ class SettingsOnSuccess(_SuccessCounter):
             raise ValueError(f"settings must be a non-empty dict of setting names to values, got {settings!r}")
         unknown = sorted(str(k) for k in settings if k not in known)
         if unknown:
-            raise ValueError(f"settings has unknown names {unknown}; known: {list(known)} (the rollout length: RolloutLengthOnSuccess)")
+            hint = "the rollout length is RolloutLengthOnSuccess's"
+            raise ValueError(f"settings has unknown names {unknown}; known: {list(known)} ({hint})")
         for name, value in settings.items():
             if name in _INT_SETTINGS:
                 _positive_int(f"settings[{name!r}]", value)

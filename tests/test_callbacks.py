@@ -756,7 +756,12 @@ def _settings_run(algo_cls: type, env_fn: object = CounterEnv, steps: int = 60, 
 @pytest.mark.parametrize(
     ("algo_cls", "settings", "before", "after"),
     [
-        (PPO, {"learning_rate": 1e-3, "clip_range": 0.4, "gae_lambda": 0.9}, (3e-4, 0.2, None, 0.95), (1e-3, 0.4, None, 0.9)),
+        (
+            PPO,
+            {"learning_rate": 1e-3, "clip_range": 0.4, "gae_lambda": 0.9},
+            (3e-4, 0.2, None, 0.95),
+            (1e-3, 0.4, None, 0.9),
+        ),
         (PPO, {"target_kl": 0.01}, (3e-4, 0.2, None, 0.95), (3e-4, 0.2, 0.01, 0.95)),
         (TRPO, {"target_kl": 0.05, "learning_rate": 3e-3}, (1e-3, None, 0.01, 0.95), (3e-3, None, 0.05, 0.95)),
     ],
@@ -796,7 +801,7 @@ def test_settings_wait_for_n_successes() -> None:
     [
         ({"settings": {}}, "settings must be a non-empty dict"),
         ({"settings": [("clip_range", 0.4)]}, "settings must be a non-empty dict"),
-        ({"settings": {"n_steps": 128}}, r"unknown names \['n_steps'\].*RolloutLengthOnSuccess"),
+        ({"settings": {"n_steps": 128}}, r"unknown names \['n_steps'\].*rollout length is RolloutLengthOnSuccess's"),
         ({"settings": {"clip_range": -0.1}}, r"settings\['clip_range'\] must be a number >= 0"),
         ({"settings": {"target_kl": True}}, r"settings\['target_kl'\] must be a number >= 0"),
         ({"settings": {"n_epochs": 2.0}}, r"settings\['n_epochs'\] must be an int >= 1"),
