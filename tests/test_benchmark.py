@@ -222,6 +222,8 @@ def test_every_example_config_is_a_valid_grid(path: Path) -> None:
 
     config = config_with("paper", yaml.safe_load(path.read_text()))
     assert config.n_new >= 1 and set(config.methods) <= set(METHODS)
+    for method in config.methods:  # a run checks its callbacks' arguments
+        config.run_spec(method, 2_000_000, 0, "encoder.pt")
 
 
 def test_env_kwargs_reach_every_run_and_the_prior_collection(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
