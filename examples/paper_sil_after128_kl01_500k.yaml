@@ -3,7 +3,8 @@
 # step target_kl 0.1 from the first success on (SettingsOnSuccess; the preset's 0.02 before it),
 # for every run of every method. On the validation tasks (fourteenth round, docs "Experiments")
 # target_kl 0.1 after the first success raised latent's finders (pairs higher / lower 8 / 2,
-# solved 5 -> 8 of 36) and the oracle's a little (4 / 3, solved 1 -> 2); 0.05 gave 7 / 2 and 5 / 2.
+# solved 5 -> 8 of 36) and left the oracle's level within the noise of float rounding (4 / 3,
+# solved 1 -> 2); 0.05 gave 7 / 2 and 5 / 2.
 # Every run matches examples/paper_sil_after128_500k.yaml's step for step up to its first
 # success, so the two grids compare run by run (benchmarks/paired.py).
 # The first sitting ran latent and the oracle only (--methods latent,oracle); to add the other
