@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -217,14 +218,10 @@ def test_self_imitation_is_added_to_a_run_and_logged(
     assert config.run_spec("full", 1_000_000, 0).self_imitation == {"n_updates": 2}
 
 
-@pytest.mark.parametrize("algo", ["trpo", "ppo"])
-def test_a_rollout_schedule_is_added_to_a_run_and_logged(tmp_path: Path, algo: str) -> None:
-    from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
-    from sb3_latent_bonus.experiments.diagnose import read_progress
-
-    # delta=1 rewards every step: the first episodes (100 steps) end in the second rollout of
-    # 64 steps per env; the NumPy rollouts of FastTRPO / FastPPO then fill 32-step buffers
-    spec = RunSpec(
+def _rewarded_spec(algo: str, **callbacks: Any) -> RunSpec:
+    """Four rollouts of 2 x 64 steps of the oracle with delta=1, which rewards every step: the
+    first episodes (100 steps) end in the second rollout; ``callbacks`` are RunSpec fields."""
+    return RunSpec(
         method="oracle",
         algo=algo,
         total_steps=512,
@@ -232,8 +229,17 @@ def test_a_rollout_schedule_is_added_to_a_run_and_logged(tmp_path: Path, algo: s
         n_steps=64,
         env_kwargs={"delta": 1.0},
         algo_kwargs={"batch_size": 32},
-        rollout_schedule={"n_steps": 32},
+        **callbacks,
     )
+
+
+@pytest.mark.parametrize("algo", ["trpo", "ppo"])
+def test_a_rollout_schedule_is_added_to_a_run_and_logged(tmp_path: Path, algo: str) -> None:
+    from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
+    from sb3_latent_bonus.experiments.diagnose import read_progress
+
+    # the NumPy rollouts of FastTRPO / FastPPO then fill 32-step buffers
+    spec = _rewarded_spec(algo, rollout_schedule={"n_steps": 32})
     result = run_one(spec, tmp_path / "r")
     progress = read_progress(tmp_path / "r" / "progress.csv")
     import numpy as np
@@ -273,18 +279,8 @@ def test_success_settings_are_added_to_a_run_and_logged(tmp_path: Path, algo: st
     from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
     from sb3_latent_bonus.experiments.diagnose import read_progress
 
-    # delta=1 rewards every step: the first episodes (100 steps) end in the second rollout of
-    # 64 steps per env, which is trained on with the old settings
-    spec = RunSpec(
-        method="oracle",
-        algo=algo,
-        total_steps=512,
-        n_envs=2,
-        n_steps=64,
-        env_kwargs={"delta": 1.0},
-        algo_kwargs={"batch_size": 32},
-        success_settings={"settings": settings},
-    )
+    # the rollout in which the first episodes end is trained on with the old settings
+    spec = _rewarded_spec(algo, success_settings={"settings": settings})
     result = run_one(spec, tmp_path / "r")
     progress = read_progress(tmp_path / "r" / "progress.csv")
     import numpy as np
