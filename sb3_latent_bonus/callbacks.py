@@ -555,7 +555,42 @@ class _SuccessCounter(BaseCallback):
         return True
 
 
-class RolloutLengthOnSuccess(_SuccessCounter):
+class _SwitchOnSuccess(_SuccessCounter):
+    """A change made once ``n_successes`` successful episodes have ended: marked at the end of
+    the rollout in which the last of them ends (:meth:`_on_switch_marked`; that rollout is
+    trained on as it was collected) and made when the next rollout starts (:meth:`_switch`)."""
+
+    def __init__(self, n_successes: int = 1, reward_threshold: float = 0.0, verbose: int = 0) -> None:
+        self.n_successes = _positive_int("n_successes", n_successes)
+        super().__init__(reward_threshold, verbose)
+        #: the env step at the end of the rollout that made the change (``None``: not yet).
+        self.switched_at: int | None = None
+        self._pending = False
+
+    @property
+    def switched(self) -> bool:
+        """Whether the change has been made (it applies to the rollouts from then on)."""
+        return self.switched_at is not None and not self._pending
+
+    def _on_rollout_end(self) -> None:
+        if self.switched_at is None and self.successes >= self.n_successes:
+            self.switched_at = self.model.num_timesteps
+            self._pending = True
+            self._on_switch_marked()
+
+    def _on_rollout_start(self) -> None:
+        if self._pending:
+            self._pending = False
+            self._switch()
+
+    def _on_switch_marked(self) -> None:
+        """Called at the end of the rollout that makes the change (before its update)."""
+
+    def _switch(self) -> None:
+        """Called when the next rollout starts: make the change."""
+
+
+class RolloutLengthOnSuccess(_SwitchOnSuccess):
     """Change the on-policy algorithm's rollout length (``n_steps`` per env) once episodes
     have reached the reward: a schedule that keeps the long rollouts that found the reward and
     then takes more, smaller updates to learn it.
@@ -581,10 +616,7 @@ class RolloutLengthOnSuccess(_SuccessCounter):
 
     def __init__(self, n_steps: int, n_successes: int = 1, reward_threshold: float = 0.0, verbose: int = 0) -> None:
         self.n_steps = _positive_int("n_steps", n_steps)
-        self.n_successes = _positive_int("n_successes", n_successes)
-        super().__init__(reward_threshold, verbose)
-        #: the env step at which the rollout length changed (``None``: not yet).
-        self.switched_at: int | None = None
+        super().__init__(n_successes, reward_threshold, verbose)
         self._resize_buffer = False
 
     def _init_callback(self) -> None:
@@ -596,18 +628,19 @@ class RolloutLengthOnSuccess(_SuccessCounter):
             )
 
     def _on_rollout_end(self) -> None:
-        model = cast(OnPolicyAlgorithm, self.model)
-        self.logger.record("rollout/n_steps", model.rollout_buffer.buffer_size)  # this rollout's
-        if self.switched_at is None and self.successes >= self.n_successes:
-            # learn() passes model.n_steps to the next collect_rollouts; this rollout's buffer is
-            # trained on first, so it is resized when the next rollout starts.
-            self.switched_at = model.num_timesteps
-            self._resize_buffer = model.n_steps != self.n_steps
-            model.n_steps = self.n_steps
-            if self.verbose:
-                print(f"RolloutLengthOnSuccess: {self.n_steps} steps per env from step {model.num_timesteps}")
+        self.logger.record("rollout/n_steps", self.model.rollout_buffer.buffer_size)  # type: ignore[attr-defined]
+        super()._on_rollout_end()
 
-    def _on_rollout_start(self) -> None:
+    def _on_switch_marked(self) -> None:
+        # learn() passes model.n_steps to the next collect_rollouts, before that rollout's
+        # on_rollout_start; this rollout's buffer is trained on first, so it is resized then.
+        model = cast(OnPolicyAlgorithm, self.model)
+        self._resize_buffer = model.n_steps != self.n_steps
+        model.n_steps = self.n_steps
+        if self.verbose:
+            print(f"RolloutLengthOnSuccess: {self.n_steps} steps per env from step {model.num_timesteps}")
+
+    def _switch(self) -> None:
         if self._resize_buffer:
             buffer = self.model.rollout_buffer  # type: ignore[attr-defined]
             buffer.buffer_size = self.n_steps
@@ -693,7 +726,7 @@ _INT_SETTINGS = ("n_epochs", "batch_size", "n_critic_updates", "cg_max_steps", "
 _BUFFER_SETTINGS = ("gamma", "gae_lambda")
 
 
-class SettingsOnSuccess(_SuccessCounter):
+class SettingsOnSuccess(_SwitchOnSuccess):
     """Change an on-policy algorithm's settings once episodes have reached the reward: for
     example larger policy steps (PPO's ``learning_rate`` and ``clip_range``, TRPO's
     ``target_kl``) only once there is a success to learn from.
@@ -738,11 +771,7 @@ class SettingsOnSuccess(_SuccessCounter):
             elif isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
                 raise ValueError(f"settings[{name!r}] must be a number >= 0, got {value!r}")
         self.settings = dict(settings)
-        self.n_successes = _positive_int("n_successes", n_successes)
-        super().__init__(reward_threshold, verbose)
-        #: the env step from which the new settings apply (``None``: not yet).
-        self.switched_at: int | None = None
-        self._pending = False
+        super().__init__(n_successes, reward_threshold, verbose)
 
     def _init_callback(self) -> None:
         super()._init_callback()
@@ -754,14 +783,10 @@ class SettingsOnSuccess(_SuccessCounter):
             )
 
     def _on_rollout_end(self) -> None:
-        if self.switched_at is None and self.successes >= self.n_successes:
-            self.switched_at = self.model.num_timesteps
-            self._pending = True  # this rollout is trained on as it was collected
-        self.logger.record("train/settings_on", float(self.switched_at is not None and not self._pending))
+        super()._on_rollout_end()
+        self.logger.record("train/settings_on", float(self.switched))
 
-    def _on_rollout_start(self) -> None:
-        if not self._pending:
-            return
+    def _switch(self) -> None:
         from stable_baselines3.common.utils import FloatSchedule
 
         model = self.model
@@ -774,7 +799,6 @@ class SettingsOnSuccess(_SuccessCounter):
                 setattr(model, name, value if name in _INT_SETTINGS else float(value))
                 if name in _BUFFER_SETTINGS:
                     setattr(model.rollout_buffer, name, float(value))  # type: ignore[attr-defined]
-        self._pending = False
         if self.verbose:
             print(f"SettingsOnSuccess: {self.settings} from step {model.num_timesteps}")
 
