@@ -7,10 +7,9 @@
 # solved 1 -> 2); 0.05 gave 7 / 2 and 5 / 2.
 # Every run matches examples/paper_sil_after128_500k.yaml's step for step up to its first
 # success, so the two grids compare run by run (benchmarks/paired.py).
-# The first sitting ran latent and the oracle only (--methods latent,oracle); to add the other
-# methods, delete the folder's config.json (it records the methods), keep runs/, and run without
-# --methods. Every finished run's results.json is kept in
-# docs/results/paper-trpo-sil-after128-kl01-500k/runs/.
+# Latent and the oracle have all 50 runs; the other five methods 8 of the 10 tasks (1,000,008 and
+# 1,000,009 are left). Every finished run's results.json is kept in
+# docs/results/paper-trpo-sil-after128-kl01-500k/runs/; to resume, copy them in and run:
 #   mkdir -p runs/paper-sil-after128-kl01-500k && cp docs/results/paper-trpo/encoder.pt runs/paper-sil-after128-kl01-500k/
 #   cp -r docs/results/paper-trpo-sil-after128-kl01-500k/runs runs/paper-sil-after128-kl01-500k/   # to resume
 #   sb3-latent-bonus benchmark --preset paper --config examples/paper_sil_after128_kl01_500k.yaml --out runs/paper-sil-after128-kl01-500k --jobs 2
