@@ -238,7 +238,7 @@ def test_a_rollout_schedule_is_added_to_a_run_and_logged(tmp_path: Path, algo: s
     from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
     from sb3_latent_bonus.experiments.diagnose import read_progress
 
-    # the NumPy rollouts of FastTRPO / FastPPO then fill 32-step buffers
+    # after the switch the NumPy rollouts of FastTRPO / FastPPO fill 32-step buffers
     spec = _rewarded_spec(algo, rollout_schedule={"n_steps": 32})
     result = run_one(spec, tmp_path / "r")
     progress = read_progress(tmp_path / "r" / "progress.csv")
