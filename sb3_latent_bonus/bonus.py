@@ -100,6 +100,41 @@ class _LatentBuffer:
         return np.concatenate(list(self._parts)) if self._parts else np.zeros((0, 0), np.float32)
 
 
+class _Reservoir:
+    """A uniform sample of at most ``capacity`` of every latent added so far (Vitter's
+    Algorithm R), drawn with a generator seeded by the number of latents seen, so that the
+    sample depends on the latents alone and a model rebuilt from its state continues it."""
+
+    def __init__(self, capacity: int) -> None:
+        self.capacity = capacity
+        self.data = np.zeros((0, 0), np.float32)
+        #: latents offered so far (kept or not).
+        self.n_seen = 0
+
+    def add(self, z: np.ndarray) -> None:
+        z = np.asarray(z, dtype=np.float32)
+        if self.capacity == 0 or len(z) == 0:
+            return
+        if self.data.size == 0:
+            self.data = np.zeros((0, z.shape[1]), np.float32)
+        room = self.capacity - len(self.data)
+        if room > 0:
+            self.data = np.concatenate([self.data, z[:room]])
+            self.n_seen += min(room, len(z))
+            z = z[room:]
+        if len(z) == 0:
+            return
+        rng = np.random.default_rng(self.n_seen)
+        # the i-th of the rest is latent number n_seen + i + 1: it replaces a uniform slot with
+        # probability capacity / (n_seen + i + 1)
+        slots = rng.integers(0, self.n_seen + np.arange(1, len(z) + 1))
+        kept = np.nonzero(slots < self.capacity)[0][::-1]
+        # of the latents drawn into one slot the last one stays, as in the sequential algorithm
+        _, last = np.unique(slots[kept], return_index=True)
+        self.data[slots[kept[last]]] = z[kept[last]]
+        self.n_seen += len(z)
+
+
 #: a refit's score this many robust standard deviations from its median (the deviation floored
 #: at 1, so near-constant scores do not count) makes the model warn, without ``bonus_clip``,
 #: that the normaliser is being inflated: a ``-ELBO`` 1e6 nats above the median is no rare
@@ -184,6 +219,12 @@ class BonusModel:
         ``density_kwargs``; or a model object with the same interface.
     :param density_kwargs: arguments of the model ``density`` names.
     :param max_pending: most latents kept for the next refit (the newest are kept).
+    :param history: refit on the latest rollout's latents plus a uniform sample of at most this
+        many latents of all earlier rollouts (0, the default: the latest rollout only, the
+        paper's refit). With a history the density estimates the states of every policy so far
+        rather than the last one's, so a state is rare only if the whole run rarely visited it
+        (the mixture of past policies of Hazan et al., 2019). The normaliser still takes the
+        latest rollout's scores only.
     :param refit_warning_steps: warn once if this many observations were scored without a refit
         while no :class:`~sb3_latent_bonus.callbacks.VAERetrainCallback` is attached (default
         2,048: one rollout of SB3's default length); once a callback is attached (it refits
@@ -206,6 +247,7 @@ class BonusModel:
         max_pending: int = 200_000,
         refit_warning_steps: int = 2048,
         bonus_clip: float | None = None,
+        history: int = 0,
     ) -> None:
         if not isinstance(feature_map, FeatureMap):
             raise ValueError(f"feature_map must be a FeatureMap, got {type(feature_map).__name__}")
@@ -241,7 +283,11 @@ class BonusModel:
                 )
             self.density_kind = str(getattr(density, "kind", type(density).__name__))
             self._density = density
+        if not isinstance(history, int) or isinstance(history, bool) or history < 0:
+            raise ValueError(f"history must be an int >= 0 (latents of earlier rollouts refit on), got {history!r}")
         self.max_pending = max_pending
+        self.history = history
+        self._history = _Reservoir(history)
         self.refit_warning_steps = refit_warning_steps
         self.normalizer = RunningMeanStd(shape=())
         #: False freezes the model (evaluation): nothing is recorded, nothing refit.
@@ -357,7 +403,8 @@ class BonusModel:
         return self._pending.size
 
     def fit(self) -> FitResult | None:
-        """Refit the density on the latents recorded since the last refit, then clear them.
+        """Refit the density on the latents recorded since the last refit (with ``history``,
+        together with the sample of earlier ones), then clear them.
 
         Also updates the normaliser with the new VAE's ``-ELBO`` of those latents (the scale of
         the next rollout's bonus). Returns ``None`` (and does nothing) if nothing was recorded
@@ -367,7 +414,9 @@ class BonusModel:
             return None
         z = self._pending.pop()
         self._since_fit = 0
-        loss = self.density.fit(z)
+        earlier = self._history.data
+        loss = self.density.fit(np.concatenate([z, earlier]) if len(earlier) else z)
+        self._history.add(z)
         if self.normalize_mode == "refit":
             self.normalizer = RunningMeanStd(shape=())
         scores = self.density.score(z)
@@ -421,6 +470,9 @@ class BonusModel:
             "max_pending": self.max_pending,
             "refit_warning_steps": self.refit_warning_steps,
             "bonus_clip": self.bonus_clip,
+            "history": self.history,
+            "history_latents": torch.from_numpy(self._history.data),
+            "history_seen": self._history.n_seen,
             # the latents waiting for the next refit, so that a model saved mid-rollout refits
             # from the same latents as one that never stopped
             "pending": torch.from_numpy(self._pending.peek()),
@@ -442,7 +494,12 @@ class BonusModel:
             max_pending=state["max_pending"],
             refit_warning_steps=state["refit_warning_steps"],
             bonus_clip=state.get("bonus_clip"),
+            history=int(state.get("history", 0)),
         )
+        earlier = state.get("history_latents")
+        if earlier is not None and earlier.numel():
+            model._history.data = earlier.numpy().astype(np.float32)
+            model._history.n_seen = int(state["history_seen"])
         n = state["normalizer"]
         if not all(math.isfinite(float(n[k])) for k in ("mean", "var", "count")):
             raise ValueError("the stored bonus normaliser holds NaN or inf: the bonus file is corrupt")

@@ -1,11 +1,12 @@
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from sb3_latent_bonus.bonus import BonusModel, load_bonus_file, save_bonus_file
+from sb3_latent_bonus.bonus import BonusModel, _Reservoir, load_bonus_file, save_bonus_file
 from sb3_latent_bonus.episodes import SuccessGate
 from sb3_latent_bonus.features import IdentityFeatures, SliceFeatures, feature_map_from_dict
 from sb3_latent_bonus.serialization import FormatError
@@ -195,6 +196,8 @@ def test_feature_maps_round_trip_and_check_spaces() -> None:
     [
         ({"beta": -1.0}, "beta"),
         ({"max_pending": 0}, "max_pending"),
+        ({"history": -1}, "history must be an int >= 0"),
+        ({"history": 2.5}, "history must be an int >= 0"),
     ],
 )
 def test_bad_bonus_arguments_name_the_parameter(kwargs: dict, match: str) -> None:
@@ -332,3 +335,94 @@ def test_near_constant_scores_with_one_rare_state_do_not_warn() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         model.fit()
+
+
+def test_the_history_reservoir_is_algorithm_r_drawn_from_the_latents_seen() -> None:
+    rng = np.random.default_rng(0)
+    batches = [rng.normal(size=(n, 2)).astype(np.float32) for n in (3, 4, 6, 5)]
+    reservoir = _Reservoir(5)
+    reservoir.add(batches[0])
+    np.testing.assert_array_equal(reservoir.data, batches[0])
+    # the sequential algorithm: latent number t (t > capacity) replaces slot j ~ U{0..t-1} if j < capacity
+    expected = np.concatenate([batches[0], batches[1][:2]])
+    seen = 5
+    for z in (batches[1][2:], *batches[2:]):
+        slots = np.random.default_rng(seen).integers(0, seen + np.arange(1, len(z) + 1))
+        for latent, slot in zip(z, slots):
+            seen += 1
+            if slot < 5:
+                expected[slot] = latent
+    for z in batches[1:]:
+        reservoir.add(z)
+    assert reservoir.n_seen == seen == 18
+    np.testing.assert_array_equal(reservoir.data, expected)
+    empty = _Reservoir(0)
+    empty.add(batches[0])
+    assert empty.data.size == 0 and empty.n_seen == 0
+
+
+def test_the_history_reservoir_samples_every_rollout_alike() -> None:
+    reservoir = _Reservoir(1000)
+    for rollout in range(10):
+        reservoir.add(np.full((1000, 1), rollout, np.float32))
+    counts = np.bincount(reservoir.data[:, 0].astype(int), minlength=10)
+    assert counts.sum() == 1000
+    assert counts.min() > 60 and counts.max() < 140  # about 100 each; a FIFO would keep rollout 9 only
+
+
+class _RecordingDensity:
+    """A novelty model that remembers what it was fitted on (and scores every latent 1)."""
+
+    kind = "recording"
+
+    def __init__(self) -> None:
+        self.n_fits = 0
+        self.fitted: list[np.ndarray] = []
+
+    def fit(self, z: np.ndarray) -> float:
+        self.n_fits += 1
+        self.fitted.append(np.array(z))
+        return 0.0
+
+    def score(self, z: np.ndarray) -> np.ndarray:
+        return np.ones(len(z))
+
+    def state_dict(self) -> dict:
+        return {}
+
+
+def test_history_refits_on_the_latest_rollout_and_a_sample_of_earlier_ones() -> None:
+    density = _RecordingDensity()
+    model = BonusModel(IdentityFeatures(1), density=density, history=4)
+    rollouts = [np.arange(3.0 * k, 3.0 * k + 3).reshape(3, 1) for k in range(3)]
+    for rollout in rollouts:
+        model.bonus(rollout)
+        model.fit()
+    first, second, third = (f[:, 0].tolist() for f in density.fitted)
+    assert first == [0.0, 1.0, 2.0]  # nothing earlier yet
+    assert second == [3.0, 4.0, 5.0, 0.0, 1.0, 2.0]  # the latest first, then the reservoir
+    assert third[:3] == [6.0, 7.0, 8.0] and len(third) == 7
+    assert set(third[3:]) <= {0.0, 1.0, 2.0, 3.0, 4.0, 5.0}
+    plain = _RecordingDensity()
+    without = BonusModel(IdentityFeatures(1), density=plain)
+    for rollout in rollouts:
+        without.bonus(rollout)
+        without.fit()
+    assert [f[:, 0].tolist() for f in plain.fitted] == [r[:, 0].tolist() for r in rollouts]
+
+
+def test_a_bonus_with_history_resumes_bit_identically(tmp_path: object) -> None:
+    rng = np.random.default_rng(1)
+    batches = [rng.normal(0, 0.3, size=(64, 2)) for _ in range(6)]
+    model = BonusModel(IdentityFeatures(2), history=100)
+    for b in batches[:3]:
+        model.bonus(b)
+        model.fit()
+    resumed = BonusModel.load(model.save(Path(str(tmp_path)) / "history.pt"))
+    assert resumed.history == 100 and resumed._history.n_seen == 192
+    np.testing.assert_array_equal(resumed._history.data, model._history.data)
+    for b in batches[3:]:
+        np.testing.assert_array_equal(model.bonus(b), resumed.bonus(b))
+        model.fit()
+        resumed.fit()
+    np.testing.assert_array_equal(model.bonus(batches[0]), resumed.bonus(batches[0]))
