@@ -31,7 +31,7 @@ def _plot(grids: dict[str, dict[str, Any]], methods: list[str], png: str, title:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4 + 0.2 * len(grids)), sharey=True)
     width = 0.8 / len(grids)
     x = np.arange(len(methods))
     for i, (label, summary) in enumerate(grids.items()):
@@ -48,10 +48,14 @@ def _plot(grids: dict[str, dict[str, Any]], methods: list[str], png: str, title:
         ax.set_title(name)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("fraction of runs")
-    axes[1].legend(fontsize=8)
+    # below the panels, so that no bar is hidden behind it
+    handles, labels = axes[0].get_legend_handles_labels()
+    n_cols = 2 if len(grids) > 3 else len(grids)
+    fig.legend(handles, labels, loc="lower center", ncol=n_cols, fontsize=8, frameon=False)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    n_rows = -(-len(grids) // n_cols)
+    fig.tight_layout(rect=(0, 0.045 * n_rows + 0.02, 1, 1))
     fig.savefig(png, dpi=120)
     plt.close(fig)
 

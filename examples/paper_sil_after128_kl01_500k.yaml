@@ -7,9 +7,8 @@
 # solved 1 -> 2); 0.05 gave 7 / 2 and 5 / 2.
 # Every run matches examples/paper_sil_after128_500k.yaml's step for step up to its first
 # success, so the two grids compare run by run (benchmarks/paired.py).
-# Latent and the oracle have all 50 runs; the other five methods 8 of the 10 tasks (1,000,008 and
-# 1,000,009 are left). Every finished run's results.json is kept in
-# docs/results/paper-trpo-sil-after128-kl01-500k/runs/; to resume, copy them in and run:
+# Complete (350 runs); every run's results.json is kept in
+# docs/results/paper-trpo-sil-after128-kl01-500k/runs/; to rerun or resume, copy them in and run:
 #   mkdir -p runs/paper-sil-after128-kl01-500k && cp docs/results/paper-trpo/encoder.pt runs/paper-sil-after128-kl01-500k/
 #   cp -r docs/results/paper-trpo-sil-after128-kl01-500k/runs runs/paper-sil-after128-kl01-500k/   # to resume
 #   sb3-latent-bonus benchmark --preset paper --config examples/paper_sil_after128_kl01_500k.yaml --out runs/paper-sil-after128-kl01-500k --jobs 2
