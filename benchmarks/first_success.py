@@ -28,7 +28,7 @@ from pathlib import Path
 SOLVED = 0.8
 BINS = (0, 25_000, 50_000, 100_000, 200_000, None)
 #: the grid's line, then one style per ``--compare`` grid (colours are methods).
-LINESTYLES = ("-", "--", ":", "-.")
+LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 3)), (0, (8, 2)))
 
 
 def parse_run_id(run_id: str) -> tuple[str, int]:
@@ -63,24 +63,33 @@ def _plot_found(grids: dict[str, list[dict]], until: int, png: str) -> None:
     import matplotlib.pyplot as plt
 
     steps = list(range(0, until + 1, max(until // 200, 1)))
-    fig, ax = plt.subplots(figsize=(6.5, 4))
-    colors: dict[str, str] = {}
-    for i, (label, runs) in enumerate(grids.items()):
+    by_grid: dict[str, dict[str, list[dict]]] = {}
+    for label, runs in grids.items():
         per_method: dict[str, list[dict]] = defaultdict(list)
         for r in runs:
             per_method[parse_run_id(r["run_id"])[0]].append(r)
-        for method, mine in per_method.items():
-            color = colors.setdefault(method, f"C{len(colors)}")
+        by_grid[label] = per_method
+    methods = list(dict.fromkeys(m for per_method in by_grid.values() for m in per_method))
+    # one panel per method, one colour and line style per grid
+    fig, axes = plt.subplots(1, len(methods), figsize=(4 * len(methods) + 3, 4), sharey=True, squeeze=False)
+    for ax, method in zip(axes[0], methods):
+        for i, (label, per_method) in enumerate(by_grid.items()):
+            mine = per_method.get(method)
+            if not mine:
+                continue
             ax.plot(
                 steps,
                 found_by(mine, steps),
-                color=color,
+                color=f"C{i}",
                 linestyle=LINESTYLES[i % len(LINESTYLES)],
-                label=f"{method}, {label} ({len(mine)} runs)",
+                label=f"{label} ({len(mine)} runs)",
             )
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("runs that have reached the goal")
-    ax.legend(fontsize=8)
+        ax.set_title(method)
+        ax.set_xlabel("env steps")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("runs that have reached the goal")
+    # beside the panels, so that no curve is hidden behind it
+    axes[0][-1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     plt.close(fig)
