@@ -120,7 +120,7 @@ class _Reservoir:
         room = self.capacity - len(self.data)
         if room > 0:
             self.data = np.concatenate([self.data, z[:room]])
-            self.n_seen += min(room, len(z))
+            self.n_seen = len(self.data)
             z = z[room:]
         if len(z) == 0:
             return
@@ -286,7 +286,6 @@ class BonusModel:
         if not isinstance(history, int) or isinstance(history, bool) or history < 0:
             raise ValueError(f"history must be an int >= 0 (latents of earlier rollouts refit on), got {history!r}")
         self.max_pending = max_pending
-        self.history = history
         self._history = _Reservoir(history)
         self.refit_warning_steps = refit_warning_steps
         self.normalizer = RunningMeanStd(shape=())
@@ -313,6 +312,11 @@ class BonusModel:
         if self._density is None:
             self._density = make_novelty_model(self.density_kind, self.feature_map.output_dim, **self.density_kwargs)
         return self._density
+
+    @property
+    def history(self) -> int:
+        """Most latents of earlier rollouts each refit adds to the latest rollout's (0: none)."""
+        return self._history.capacity
 
     @property
     def beta(self) -> float:
