@@ -8,10 +8,10 @@ only ``results.json``), roll the final policy out, sampling its actions, and mea
 - ``pusher path``: the length of the pusher's path.
 
 Per run: the fraction of episodes that moved :math:`o_0`, the medians of the others, the spread of
-:math:`o_0`'s end positions over the episodes (the geometric mean of the two coordinates'
-standard deviations: near 0 when every episode leaves it at the same place) and the fraction of
-episodes that reached the goal. Prints, per method and whether the run ever reached the goal
-in training, the median of each over the runs.
+:math:`o_0`'s end positions over the episodes (their root-mean-square distance from their mean:
+near 0 only when every episode leaves it at the same place) and the fraction of episodes that
+reached the goal. Prints, per method and whether the run ever reached the goal in training, the
+median of each over the runs, then the same per task.
 
     python benchmarks/final_pushes.py runs/conv16/reference_262144 [--episodes 10]
 
@@ -57,7 +57,7 @@ def run_figures(run_dir: Path, episodes: int) -> dict[str, float]:
         "moved": float(np.mean([d > MOVED for d in disp])),
         "displacement": statistics.median(disp),
         "closer": statistics.median(closer),
-        "end spread": float(np.sqrt(np.prod(ends.std(axis=0)))),
+        "end spread": float(np.sqrt(np.sum(ends.var(axis=0)))),
         "pusher path": statistics.median(path),
         "reached": float(np.mean(reached)),
     }
@@ -72,6 +72,7 @@ def main() -> None:
         parser.error("--episodes must be >= 2 (the end spread needs two episodes)")
     torch.set_num_threads(1)
     groups: dict[tuple[str, bool], list[dict[str, float]]] = defaultdict(list)
+    per_task: dict[tuple[str, bool, int], list[dict[str, float]]] = defaultdict(list)
     runs = sorted(p.parent for p in args.grid.glob("runs/*/model.zip"))
     if not runs:
         parser.error(f"no runs/*/model.zip under {args.grid}: pass a local benchmark --out folder")
@@ -80,14 +81,25 @@ def main() -> None:
         result = result["runs"][0] if "runs" in result else result
         method = result["run_id"].split("-")[1]
         found = result["steps_to_first_success"] is not None
-        groups[(method, found)].append(run_figures(run, args.episodes))
+        figures = run_figures(run, args.episodes)
+        groups[(method, found)].append(figures)
+        per_task[(method, found, int(result["run_id"].split("-")[2].removeprefix("task")))].append(figures)
         print(f"[{i}/{len(runs)}] {run.name}", flush=True)
     print(f"\nfinal policies, {args.episodes} episodes each; medians over the runs\n")
     print("| method | reached the goal in training | runs | " + " | ".join(KEYS) + " |")
     print("|---" * (len(KEYS) + 3) + "|")
     for (method, found), rows in sorted(groups.items()):
-        cells = " | ".join(f"{statistics.median(r[k] for r in rows):.3f}" for k in KEYS)
-        print(f"| {method} | {'yes' if found else 'no'} | {len(rows)} | {cells} |")
+        print(f"| {method} | {'yes' if found else 'no'} | {len(rows)} | {_cells(rows)} |")
+    print("\nper task\n")
+    print("| method | reached the goal in training | task | runs | " + " | ".join(KEYS) + " |")
+    print("|---" * (len(KEYS) + 4) + "|")
+    for (method, found, task), rows in sorted(per_task.items()):
+        print(f"| {method} | {'yes' if found else 'no'} | {task:,} | {len(rows)} | {_cells(rows)} |")
+
+
+def _cells(rows: list[dict[str, float]]) -> str:
+    """The median over ``rows`` of each figure, as table cells."""
+    return " | ".join(f"{statistics.median(r[k] for r in rows):.3f}" for k in KEYS)
 
 
 if __name__ == "__main__":
