@@ -133,6 +133,33 @@ def test_diagnose_writes_a_figure_and_the_policys_success(tmp_path: Path) -> Non
         diagnose_run(tmp_path / "r", episodes=0)
 
 
+def test_policy_episodes_draw_gsde_noise_per_episode_and_every_sde_sample_freq_steps() -> None:
+    import numpy as np
+    from gymnasium.wrappers import TimeLimit
+
+    from sb3_latent_bonus.envs import ObjectPusherEnv
+    from sb3_latent_bonus.envs.tasks import NEW_TASK_ID_OFFSET
+    from sb3_latent_bonus.envs.vector import make_pusher_vec_env
+    from sb3_latent_bonus.experiments.diagnose import policy_episodes
+
+    model = make_model("ppo", make_pusher_vec_env(1, seed=0), 64, 0, {"use_sde": True, "sde_sample_freq": 40})
+    draws = []
+    reset_noise = model.policy.reset_noise
+
+    def counted(n_envs: int = 1) -> None:
+        reset_noise(n_envs)
+        draws.append(model.policy.action_dist.exploration_mat.detach().clone())
+
+    model.policy.reset_noise = counted  # type: ignore[method-assign]
+    env = TimeLimit(ObjectPusherEnv(task_id=NEW_TASK_ID_OFFSET), max_episode_steps=100)
+    trajectories, _, _ = policy_episodes(model, env, 2, deterministic=False)
+    assert [len(t) for t in trajectories] == [101, 101]
+    assert len(draws) == 6  # steps 0, 40 and 80 of each episode
+    assert not np.array_equal(draws[0].numpy(), draws[3].numpy())
+    policy_episodes(model, env, 1, deterministic=True)
+    assert len(draws) == 6  # the mean action draws no noise
+
+
 def test_record_writes_a_playable_gif_of_the_trained_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from PIL import Image
 

@@ -49,14 +49,24 @@ def policy_episodes(
     model: Any, env: Any, episodes: int, deterministic: bool, seed: int = 0
 ) -> tuple[list[np.ndarray], list[bool], float]:
     """Roll ``model`` out on ``env``: each episode's observations ``(steps + 1, obs_dim)``, whether
-    it reached the goal, and the fraction of action entries outside ``[-1, 1]`` (clipped)."""
+    it reached the goal, and the fraction of action entries outside ``[-1, 1]`` (clipped).
+
+    A model with gSDE (``use_sde=True``) samples its exploration noise as training does: anew
+    at every episode's start (training draws it at every rollout's start) and every
+    ``sde_sample_freq`` steps when that is positive; otherwise every sampled episode would
+    share one noise draw."""
     import torch
 
+    use_sde = bool(getattr(model, "use_sde", False))
+    sample_freq = int(getattr(model, "sde_sample_freq", -1))
     trajectories, reached, clipped, total = [], [], 0, 0
     for ep in range(episodes):
         obs, _ = env.reset(seed=seed + ep)
         seen, hit, done = [obs.copy()], False, False
         while not done:
+            step = len(seen) - 1
+            if use_sde and not deterministic and (step == 0 or (sample_freq > 0 and step % sample_freq == 0)):
+                model.policy.reset_noise(1)
             with torch.no_grad():  # the action before SB3's predict() clips it to the box
                 obs_tensor, _ = model.policy.obs_to_tensor(obs)
                 dist = model.policy.get_distribution(obs_tensor)
