@@ -9,11 +9,16 @@ only ``results.json``), roll the final policy out, sampling its actions, and mea
 
 Per run: the fraction of episodes that moved :math:`o_0`, the medians of the others, the spread of
 :math:`o_0`'s end positions over the episodes (their root-mean-square distance from their mean:
-near 0 only when every episode leaves it at the same place) and the fraction of episodes that
-reached the goal. Prints, per method and whether the run ever reached the goal in training, the
-median of each over the runs, then the same per task.
+near 0 only when every episode leaves it at the same place), the fraction of episodes that
+reached the goal, and the fraction that reached it with the policy's mean action instead
+(``mean reached``, from the same starts). Prints, per method and whether the run ever reached the
+goal in training, the median of each over the runs, then the same per task (``--per-run``: every
+run's row too).
 
-    python benchmarks/final_pushes.py runs/conv16/reference_262144 [--episodes 10]
+    python benchmarks/final_pushes.py runs/conv16/reference_262144 [--episodes 10] [--per-run]
+
+A policy with gSDE draws its noise as in training (see
+:func:`~sb3_latent_bonus.experiments.diagnose.policy_episodes`).
 
 Episode ``k`` starts from ``reset(seed=k)`` and the policy's sampling is seeded per run, so the
 figures repeat exactly. SB3 unpickles ``model.zip``: read only runs you trust.
@@ -34,7 +39,7 @@ from sb3_latent_bonus.envs.tasks import PusherLayout
 from sb3_latent_bonus.experiments.diagnose import load_run, policy_episodes
 
 MOVED = 0.05
-KEYS = ("moved", "displacement", "closer", "end spread", "pusher path", "reached")
+KEYS = ("moved", "displacement", "closer", "end spread", "pusher path", "reached", "mean reached")
 
 
 def run_figures(run_dir: Path, episodes: int) -> dict[str, float]:
@@ -43,6 +48,7 @@ def run_figures(run_dir: Path, episodes: int) -> dict[str, float]:
     _, model, env = load_run(run_dir)
     try:
         trajectories, reached, _ = policy_episodes(model, env, episodes, deterministic=False)
+        _, mean_reached, _ = policy_episodes(model, env, episodes, deterministic=True)
     finally:
         env.close()
     layout = PusherLayout.from_obs_dim(trajectories[0].shape[1])
@@ -60,6 +66,7 @@ def run_figures(run_dir: Path, episodes: int) -> dict[str, float]:
         "end spread": float(np.sqrt(np.sum(ends.var(axis=0)))),
         "pusher path": statistics.median(path),
         "reached": float(np.mean(reached)),
+        "mean reached": float(np.mean(mean_reached)),
     }
 
 
@@ -67,12 +74,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("grid", type=Path, help="a benchmark --out folder whose runs/ hold model.zip")
     parser.add_argument("--episodes", type=int, default=10, help="episodes per run (default 10)")
+    parser.add_argument("--per-run", action="store_true", help="also print every run's figures")
     args = parser.parse_args()
     if args.episodes < 2:
         parser.error("--episodes must be >= 2 (the end spread needs two episodes)")
     torch.set_num_threads(1)
     groups: dict[tuple[str, bool], list[dict[str, float]]] = defaultdict(list)
     per_task: dict[tuple[str, bool, int], list[dict[str, float]]] = defaultdict(list)
+    rows_per_run: list[tuple[str, dict[str, float]]] = []
     runs = sorted(p.parent for p in args.grid.glob("runs/*/model.zip"))
     if not runs:
         parser.error(f"no runs/*/model.zip under {args.grid}: pass a local benchmark --out folder")
@@ -84,6 +93,7 @@ def main() -> None:
         figures = run_figures(run, args.episodes)
         groups[(method, found)].append(figures)
         per_task[(method, found, int(result["run_id"].split("-")[2].removeprefix("task")))].append(figures)
+        rows_per_run.append((f"{result['run_id']} | {'yes' if found else 'no'}", figures))
         print(f"[{i}/{len(runs)}] {run.name}", flush=True)
     print(f"\nfinal policies, {args.episodes} episodes each; medians over the runs\n")
     print("| method | reached the goal in training | runs | " + " | ".join(KEYS) + " |")
@@ -95,6 +105,12 @@ def main() -> None:
     print("|---" * (len(KEYS) + 4) + "|")
     for (method, found, task), rows in sorted(per_task.items()):
         print(f"| {method} | {'yes' if found else 'no'} | {task:,} | {len(rows)} | {_cells(rows)} |")
+    if args.per_run:
+        print("\nper run\n")
+        print("| run | reached the goal in training | " + " | ".join(KEYS) + " |")
+        print("|---" * (len(KEYS) + 2) + "|")
+        for name, figures in rows_per_run:
+            print(f"| {name} | {_cells([figures])} |")
 
 
 def _cells(rows: list[dict[str, float]]) -> str:
