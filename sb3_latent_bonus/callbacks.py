@@ -721,7 +721,16 @@ _PLAIN_SETTINGS = (
     "cg_damping",
     "line_search_shrinking_factor",
 )
-_INT_SETTINGS = ("n_epochs", "batch_size", "n_critic_updates", "cg_max_steps", "line_search_max_iter")
+_INT_SETTINGS = (
+    "n_epochs",
+    "batch_size",
+    "n_critic_updates",
+    "cg_max_steps",
+    "line_search_max_iter",
+    "sde_sample_freq",
+)
+#: the int settings whose smallest value is not 1 (gSDE's -1: noise drawn at each rollout's start only).
+_INT_SETTINGS_LOW = {"sde_sample_freq": -1}
 #: the settings a rollout buffer copies at its creation, so they are set on it too.
 _BUFFER_SETTINGS = ("gamma", "gae_lambda")
 
@@ -748,9 +757,12 @@ class SettingsOnSuccess(_SwitchOnSuccess):
 
     :param settings: the new values by attribute name, among ``learning_rate``, ``clip_range``,
         ``clip_range_vf``, ``target_kl``, ``ent_coef``, ``vf_coef``, ``max_grad_norm``,
-        ``gamma``, ``gae_lambda``, ``cg_damping``, ``line_search_shrinking_factor`` (numbers)
-        and ``n_epochs``, ``batch_size``, ``n_critic_updates``, ``cg_max_steps``,
-        ``line_search_max_iter`` (ints >= 1); each must be a setting of the algorithm trained.
+        ``gamma``, ``gae_lambda``, ``cg_damping``, ``line_search_shrinking_factor`` (numbers),
+        ``n_epochs``, ``batch_size``, ``n_critic_updates``, ``cg_max_steps``,
+        ``line_search_max_iter`` (ints >= 1) and ``sde_sample_freq`` (an int >= -1: how often
+        gSDE draws its exploration noise, for a model with ``use_sde=True``; e.g. noise held
+        for an episode until the first success and drawn every step after it); each must be a
+        setting of the algorithm trained.
     :param n_successes: successful episodes that make the change.
     :param reward_threshold: an episode succeeds when its extrinsic return exceeds this.
     """
@@ -767,7 +779,7 @@ class SettingsOnSuccess(_SwitchOnSuccess):
             raise ValueError(f"settings has unknown names {unknown}; known: {list(known)} ({hint})")
         for name, value in settings.items():
             if name in _INT_SETTINGS:
-                _positive_int(f"settings[{name!r}]", value)
+                _positive_int(f"settings[{name!r}]", value, low=_INT_SETTINGS_LOW.get(name, 1))
             elif isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
                 raise ValueError(f"settings[{name!r}] must be a number >= 0, got {value!r}")
         self.settings = dict(settings)
@@ -780,6 +792,11 @@ class SettingsOnSuccess(_SwitchOnSuccess):
             raise ValueError(
                 f"settings {missing} are not settings of {type(self.model).__name__}; pass only its own "
                 "(e.g. clip_range for PPO, target_kl for TRPO)"
+            )
+        if "sde_sample_freq" in self.settings and not getattr(self.model, "use_sde", False):
+            raise ValueError(
+                "settings['sde_sample_freq'] changes how often gSDE draws its noise: it needs a model "
+                "made with use_sde=True"
             )
 
     def _on_rollout_end(self) -> None:

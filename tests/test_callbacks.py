@@ -816,6 +816,41 @@ def test_settings_on_success_refuses_bad_arguments(kwargs: dict[str, object], ma
         SettingsOnSuccess(**kwargs)  # type: ignore[arg-type]
 
 
+def test_settings_change_how_often_gsde_draws_its_noise() -> None:
+    from sb3_latent_bonus import SettingsOnSuccess
+
+    class Freq(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.seen: list[int] = []
+
+        def _on_step(self) -> bool:
+            return True
+
+        def _on_rollout_start(self) -> None:
+            self.seen.append(self.model.sde_sample_freq)
+
+    model = PPO(
+        "MlpPolicy",
+        DummyVecEnv([CounterEnv] * 2),
+        n_steps=10,
+        batch_size=4,
+        n_epochs=1,
+        seed=0,
+        device="cpu",
+        use_sde=True,
+    )
+    model.set_logger(configure(None, []))
+    seen = Freq()
+    model.learn(60, callback=[SettingsOnSuccess(settings={"sde_sample_freq": 1}), seen])
+    assert seen.seen == [-1, 1, 1]  # SB3's default, then every step from the rollout after the first success
+    plain = PPO("MlpPolicy", DummyVecEnv([CounterEnv]), n_steps=10, batch_size=10, device="cpu")
+    with pytest.raises(ValueError, match=r"settings\['sde_sample_freq'\] .* needs a model made with use_sde=True"):
+        plain.learn(10, callback=SettingsOnSuccess(settings={"sde_sample_freq": 1}))
+    with pytest.raises(ValueError, match=r"settings\['sde_sample_freq'\] must be an int >= -1"):
+        SettingsOnSuccess(settings={"sde_sample_freq": -2})
+
+
 def test_settings_on_success_refuses_settings_the_algorithm_lacks() -> None:
     from sb3_latent_bonus import SettingsOnSuccess
 
