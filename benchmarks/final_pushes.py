@@ -17,7 +17,7 @@ run's row too).
 
     python benchmarks/final_pushes.py runs/conv16/reference_262144 [--episodes 10] [--per-run]
 
-A policy with gSDE draws its noise as in training (see
+A policy with gSDE draws its noise at every episode's start and every ``sde_sample_freq`` steps (see
 :func:`~sb3_latent_bonus.experiments.diagnose.policy_episodes`).
 
 Episode ``k`` starts from ``reset(seed=k)`` and the policy's sampling is seeded per run, so the

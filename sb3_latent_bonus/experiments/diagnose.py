@@ -51,10 +51,10 @@ def policy_episodes(
     """Roll ``model`` out on ``env``: each episode's observations ``(steps + 1, obs_dim)``, whether
     it reached the goal, and the fraction of action entries outside ``[-1, 1]`` (clipped).
 
-    A model with gSDE (``use_sde=True``) samples its exploration noise as training does: anew
-    at every episode's start (training draws it at every rollout's start) and every
-    ``sde_sample_freq`` steps when that is positive; otherwise every sampled episode would
-    share one noise draw."""
+    A model with gSDE (``use_sde=True``) draws its exploration noise as training would if every
+    episode were a rollout: at every episode's start (training draws it at every rollout's
+    start) and every ``sde_sample_freq`` steps after it when that is positive; otherwise every
+    sampled episode would share one noise draw."""
     import torch
 
     use_sde = bool(getattr(model, "use_sde", False))
