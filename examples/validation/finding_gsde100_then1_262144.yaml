@@ -2,10 +2,11 @@
 # their results.json in docs/results/conversion-validation/v0.4-r18-gsde100_then1_262144/runs/;
 # to resume, copy that runs/ folder into the --out folder below first): gSDE's noise held for
 # about an episode until the first success (as finding_gsde100_262144.yaml, which found the
-# reward in more runs than the reference for both methods and solved none) and drawn every step from the first success on (SettingsOnSuccess's
-# sde_sample_freq), so that the pushes that reached the goal are learnt under noise that
-# averages out within an episode. Every run repeats finding_gsde100_262144.yaml's run of the
-# same task and seed up to its first success; the same for both methods.
+# reward in more runs than the reference for both methods and solved none) and drawn every
+# step from the first success on (SettingsOnSuccess's sde_sample_freq), so that the pushes
+# that reached the goal are learnt under noise that averages out within an episode. Every run
+# repeats finding_gsde100_262144.yaml's run of the same task and seed up to its first success;
+# the same for both methods.
 #   mkdir -p runs/conv18/gsde100_then1_262144 && cp docs/results/paper-trpo/encoder.pt runs/conv18/gsde100_then1_262144/
 #   sb3-latent-bonus benchmark --preset paper --config examples/validation/finding_gsde100_then1_262144.yaml --out runs/conv18/gsde100_then1_262144 --jobs 2
 methods: [latent, oracle]
