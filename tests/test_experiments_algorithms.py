@@ -180,8 +180,10 @@ def test_the_lean_policy_matches_mlp_policy_per_call_and_falls_back_elsewhere() 
     actions = torch.randn(5, 2)
     for a, b in zip(ours.evaluate_actions(obs, actions), theirs.evaluate_actions(obs, actions)):
         assert torch.equal(a, b)  # type: ignore[arg-type]
-    # gSDE and separate extractors take ActorCriticPolicy's own code
+    # gSDE and separate extractors take ActorCriticPolicy's own code; gSDE's rollouts the NumPy one
     assert LeanMlpPolicy(*args, use_sde=True)._lean_layers is None
+    assert LeanMlpPolicy(*args, use_sde=True)._numpy_layers is not None
+    assert LeanMlpPolicy(*args, use_sde=True, squash_output=True)._numpy_layers is None
     assert LeanMlpPolicy(*args, share_features_extractor=False)._lean_layers is None
 
 
@@ -444,26 +446,43 @@ def _set_up(
     return model, callback
 
 
-def _one_rollout(algo: str, lean: bool, probe: BaseCallback | None = None, **policy_kwargs: object) -> tuple[Any, bool]:
+def _one_rollout(
+    algo: str,
+    lean: bool,
+    probe: BaseCallback | None = None,
+    model_kwargs: dict[str, Any] | None = None,
+    **policy_kwargs: object,
+) -> tuple[Any, bool]:
     """One rollout of 4 envs x 128 steps (each env's 100-step episode ends by its time limit,
     so the bootstrap runs) from the same seed, with the action-entropy bonus reading the
     ``log_probs`` local; returns the model and what ``collect_rollouts`` returned."""
     from sb3_latent_bonus.callbacks import ActionEntropyBonusCallback
 
     callbacks = [ActionEntropyBonusCallback(beta=0.5), *([probe] if probe is not None else [])]
-    model, callback = _set_up(algo, lean, callbacks=callbacks, policy_kwargs=policy_kwargs)
+    model, callback = _set_up(algo, lean, callbacks=callbacks, policy_kwargs=policy_kwargs, **(model_kwargs or {}))
     complete = model.collect_rollouts(model.env, callback, model.rollout_buffer, 128)  # type: ignore[attr-defined]
     return model, complete
 
 
+_GSDE = [
+    {},
+    {"use_sde": True, "sde_sample_freq": 16},  # one noise matrix per env, drawn every 16 steps
+    {"use_sde": True, "sde_sample_freq": -1},  # drawn once per rollout
+]
+
+
 @pytest.mark.parametrize("algo", ["trpo", "ppo"])
 @pytest.mark.parametrize("activation", [torch.nn.Tanh, torch.nn.ReLU])
-def test_the_lean_rollouts_fill_the_buffer_as_sb3s_collect_rollouts(algo: str, activation: type) -> None:
+@pytest.mark.parametrize("gsde", _GSDE)
+def test_the_lean_rollouts_fill_the_buffer_as_sb3s_collect_rollouts(
+    algo: str, activation: type, gsde: dict[str, Any]
+) -> None:
     import numpy as np
 
-    theirs, _ = _one_rollout(algo, lean=False, activation_fn=activation)
+    theirs, _ = _one_rollout(algo, lean=False, model_kwargs=gsde, activation_fn=activation)
     probe = _LocalsProbe()
-    ours, complete = _one_rollout(algo, lean=True, probe=probe, activation_fn=activation)
+    ours, complete = _one_rollout(algo, lean=True, probe=probe, model_kwargs=gsde, activation_fn=activation)
+    assert ours._numpy_actor_critic(ours.rollout_buffer) is not None  # type: ignore[attr-defined]
     assert complete
     a, b = ours.rollout_buffer, theirs.rollout_buffer  # type: ignore[attr-defined]
     assert a.full and a.pos == b.pos == 128
@@ -485,11 +504,12 @@ def test_the_lean_rollouts_fill_the_buffer_as_sb3s_collect_rollouts(algo: str, a
     assert probe.seen == {torch.Tensor}  # as SB3's: values and log_probs are tensors for callbacks
 
 
-def test_the_lean_rollouts_learn_as_sb3s_collect_rollouts() -> None:
+@pytest.mark.parametrize("gsde", [{}, {"use_sde": True, "sde_sample_freq": 4}])
+def test_the_lean_rollouts_learn_as_sb3s_collect_rollouts(gsde: dict[str, Any]) -> None:
     from sb3_latent_bonus.experiments.algorithms import LeanMlpPolicy
 
-    theirs = _learnt(FastTRPO, LeanMlpPolicy, batch_size=128, lean_rollouts=False)
-    ours = _learnt(FastTRPO, LeanMlpPolicy, batch_size=128)
+    theirs = _learnt(FastTRPO, LeanMlpPolicy, batch_size=128, lean_rollouts=False, **gsde)
+    ours = _learnt(FastTRPO, LeanMlpPolicy, batch_size=128, **gsde)
     for name, value in theirs.items():
         torch.testing.assert_close(ours[name], value, rtol=1e-4, atol=1e-5, msg=name)
 
@@ -501,7 +521,7 @@ def test_the_lean_rollouts_stop_when_a_callback_says_so() -> None:
 
 @pytest.mark.parametrize(
     ("policy", "kwargs"),
-    [("MlpPolicy", {}), (None, {"use_sde": True}), (None, {"lean": False})],
+    [("MlpPolicy", {}), (None, {"use_sde": True, "policy_kwargs": {"squash_output": True}}), (None, {"lean": False})],
 )
 def test_other_policies_and_settings_take_sb3s_collect_rollouts(policy: object, kwargs: dict[str, object]) -> None:
     lean, _ = _set_up("trpo")

@@ -46,7 +46,9 @@ NumPy on views of its parameters and the rollout buffer written directly. A prof
 policy's forward pass at 16% of a TRPO preset run, most of it torch's per-operation overhead
 on 8 observations. The actions, values and log-probabilities are torch's to float rounding
 (not bit for bit: NumPy's matrix products and ``tanh`` are other kernels; tested), from the
-same draws of torch's generator.
+same draws of torch's generator. Since 0.4 this includes policies with gSDE (``use_sde=True``,
+without squashing): the noise matrices are the ones SB3's ``reset_noise`` draws, at the same
+steps (a profile of a gSDE TRPO run put 63% of it in SB3's ``collect_rollouts``).
 """
 
 from __future__ import annotations
@@ -61,7 +63,11 @@ import numpy as np
 import torch as th
 from sb3_contrib import TRPO
 from stable_baselines3 import PPO
-from stable_baselines3.common.distributions import DiagGaussianDistribution, kl_divergence
+from stable_baselines3.common.distributions import (
+    DiagGaussianDistribution,
+    StateDependentNoiseDistribution,
+    kl_divergence,
+)
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.utils import explained_variance
 from stable_baselines3.common.vec_env import VecEnv
@@ -80,15 +86,19 @@ class _NumpyActorCritic:
     """
 
     def __init__(self, policy: LeanMlpPolicy) -> None:
-        if policy._lean_layers is None:
-            raise ValueError("_NumpyActorCritic needs LeanMlpPolicy's lean path")
-        pi_layers, vf_layers = policy._lean_layers
+        if policy._numpy_layers is None:
+            raise ValueError("_NumpyActorCritic needs LeanMlpPolicy's lean layers")
+        pi_layers, vf_layers = policy._numpy_layers
         action_net, value_net = policy._lean_heads
         self.pi = [(_array(lin.weight).T, _array(lin.bias), act is th.tanh) for lin, act in pi_layers]
         self.vf = [(_array(lin.weight).T, _array(lin.bias), act is th.tanh) for lin, act in vf_layers]
         self.action_head = (_array(action_net.weight).T, _array(action_net.bias))
         self.value_head = (_array(value_net.weight).T, _array(value_net.bias))
         self.log_std = _array(policy.log_std)
+        dist = policy.action_dist
+        self.sde: StateDependentNoiseDistribution | None = (
+            dist if isinstance(dist, StateDependentNoiseDistribution) else None
+        )
 
     @staticmethod
     def _hidden(x: np.ndarray, layers: list[tuple[np.ndarray, np.ndarray, bool]]) -> np.ndarray:
@@ -106,13 +116,44 @@ class _NumpyActorCritic:
         """A sampled action, V(obs) and the action's log-probability for each row of ``obs``."""
         x = _features(obs)
         weight_t, bias = self.action_head
-        mean = self._hidden(x, self.pi) @ weight_t + bias
+        latent = self._hidden(x, self.pi)
+        mean = latent @ weight_t + bias
         values = self.values(x)
+        if self.sde is not None:
+            actions, log_prob = self._sde_act(latent, mean, self.sde)
+            return actions, values, log_prob
         std = np.ones_like(mean) * np.exp(self.log_std)
         noise = th.empty(mean.shape, dtype=th.float32).normal_().numpy()  # Normal.rsample's draw
         actions = mean + noise * std
         log_prob = (-((actions - mean) ** 2) / (2 * std**2) - np.log(std) - _LOG_SQRT_2PI).sum(axis=1)
         return actions, values, log_prob
+
+    def _sde_act(
+        self, latent: np.ndarray, mean: np.ndarray, dist: StateDependentNoiseDistribution
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """gSDE's sampled actions and their log-probabilities, as SB3's
+        ``StateDependentNoiseDistribution`` computes them: the noise ``latent @ exploration
+        matrix`` (one matrix per row where there is one per env, as ``reset_noise(n_envs)``
+        draws them, else the single one), the Gaussian's variance ``latent**2 @ std**2 +
+        epsilon``. It draws nothing: the matrices are those the policy's last ``reset_noise``
+        drew."""
+        log_std = self.log_std
+        if dist.use_expln:  # get_std's expln: exp below 0, log1p(x) + 1 above
+            safe = log_std * (log_std > 0) + np.float32(dist.epsilon)
+            std = np.exp(log_std) * (log_std <= 0) + (np.log1p(safe) + np.float32(1.0)) * (log_std > 0)
+        else:
+            std = np.exp(log_std)
+        if not dist.full_std:
+            std = np.ones((latent.shape[1], mean.shape[1]), dtype=np.float32) * std
+        matrices = _array(dist.exploration_matrices)
+        if len(latent) == 1 or len(latent) != len(matrices):
+            noise = latent @ _array(dist.exploration_mat)
+        else:
+            noise = np.matmul(latent[:, None, :], matrices)[:, 0, :]
+        actions = mean + noise
+        scale = np.sqrt((latent**2) @ (std**2) + np.float32(dist.epsilon))
+        log_prob = (-((actions - mean) ** 2) / (2 * scale**2) - np.log(scale) - _LOG_SQRT_2PI).sum(axis=1)
+        return actions, log_prob
 
 
 def _array(param: th.Tensor) -> np.ndarray:
@@ -130,9 +171,10 @@ class _LeanRollouts:
     """``collect_rollouts`` of SB3's ``OnPolicyAlgorithm`` with the policy's forward pass in
     NumPy (:class:`_NumpyActorCritic`) and the rollout buffer filled directly: the same steps,
     callbacks, ``locals`` (``values`` and ``log_probs`` as CPU tensors), info buffer, time-limit
-    bootstrap and GAE. Used where it applies (``lean_rollouts=True``, :class:`LeanMlpPolicy`'s
-    lean path, a Box action space without squashing, a plain ``RolloutBuffer``, NumPy
-    observations, CPU); anything else runs SB3's own ``collect_rollouts``.
+    bootstrap, GAE and gSDE's ``reset_noise`` calls. Used where it applies
+    (``lean_rollouts=True``, :class:`LeanMlpPolicy`'s MLP layers with a diagonal Gaussian or
+    gSDE, a Box action space without squashing, a plain ``RolloutBuffer``, NumPy observations,
+    CPU); anything else runs SB3's own ``collect_rollouts``.
     """
 
     lean_rollouts: bool = True
@@ -145,13 +187,13 @@ class _LeanRollouts:
         ok = (
             self.lean_rollouts
             and isinstance(policy, LeanMlpPolicy)
-            and getattr(policy, "_lean_layers", None) is not None
+            and getattr(policy, "_numpy_layers", None) is not None
             and not policy.squash_output
             and isinstance(self.action_space, spaces.Box)  # type: ignore[attr-defined]
             and type(rollout_buffer) is RolloutBuffer
             and isinstance(self._last_obs, np.ndarray)  # type: ignore[attr-defined]
             and self.device.type == "cpu"  # type: ignore[attr-defined]
-            and not self.use_sde  # type: ignore[attr-defined]
+            and bool(self.use_sde) == isinstance(policy.action_dist, StateDependentNoiseDistribution)  # type: ignore[attr-defined]
         )
         return _NumpyActorCritic(policy) if ok else None  # type: ignore[arg-type]
 
@@ -164,6 +206,8 @@ class _LeanRollouts:
         algo.policy.set_training_mode(False)
         n_steps = 0
         rollout_buffer.reset()
+        if algo.use_sde:  # gSDE's noise, drawn where SB3's collect_rollouts draws it
+            algo.policy.reset_noise(env.num_envs)
         callback.on_rollout_start()
         low, high = algo.action_space.low, algo.action_space.high
         gamma = np.float32(algo.gamma)
@@ -171,6 +215,8 @@ class _LeanRollouts:
         dones = np.zeros(n_envs, dtype=bool)
         new_obs = algo._last_obs
         while n_steps < n_rollout_steps:
+            if algo.use_sde and algo.sde_sample_freq > 0 and n_steps % algo.sde_sample_freq == 0:
+                algo.policy.reset_noise(env.num_envs)
             obs = algo._last_obs
             actions, values_np, log_probs_np = net.act(obs)
             values, log_probs = th.from_numpy(values_np), th.from_numpy(log_probs_np)
@@ -529,7 +575,9 @@ class LeanMlpPolicy(ActorCriticPolicy):
     It takes every argument of ``ActorCriticPolicy``. The lean path is used for what
     ``MlpPolicy`` builds by default: Box observations through a flatten extractor shared by
     actor and critic, Linear + Tanh/ReLU layers, a diagonal Gaussian without gSDE. Any other
-    configuration runs ``ActorCriticPolicy``'s own code.
+    configuration runs ``ActorCriticPolicy``'s own code. With gSDE (without squashing) the
+    rollouts of :class:`FastTRPO` and :class:`FastPPO` still take the NumPy forward pass
+    (:class:`_LeanRollouts`).
     """
 
     def _build(self, lr_schedule: Any) -> None:
@@ -539,18 +587,22 @@ class LeanMlpPolicy(ActorCriticPolicy):
 
         pi = _mlp_layers(self.mlp_extractor.policy_net)
         vf = _mlp_layers(self.mlp_extractor.value_net)
-        lean = (
+        mlp = (
             isinstance(self.observation_space, spaces.Box)
             and self.share_features_extractor
             and type(self.features_extractor) is FlattenExtractor
-            and type(self.action_dist) is DiagGaussianDistribution
-            and not self.use_sde
             and isinstance(self.action_net, nn.Linear)
             and isinstance(self.value_net, nn.Linear)
         )
-        self._lean_layers: tuple[list[tuple[nn.Linear, Any]], list[tuple[nn.Linear, Any]]] | None = None
-        if lean and pi is not None and vf is not None:
-            self._lean_layers = (pi, vf)
+        gaussian = type(self.action_dist) is DiagGaussianDistribution and not self.use_sde
+        sde = type(self.action_dist) is StateDependentNoiseDistribution and self.action_dist.bijector is None
+        layers = (pi, vf) if mlp and pi is not None and vf is not None else None
+        # forward's and evaluate_actions' lean path: the diagonal Gaussian
+        self._lean_layers: tuple[list[tuple[nn.Linear, Any]], list[tuple[nn.Linear, Any]]] | None = (
+            layers if gaussian else None
+        )
+        # the NumPy rollouts' (_NumpyActorCritic): the diagonal Gaussian and gSDE without squashing
+        self._numpy_layers = layers if gaussian or sde else None
         self._lean_heads: tuple[nn.Linear, nn.Linear] = (self.action_net, self.value_net)  # type: ignore[assignment]
         # for imitation_grad_'s every step (of() costs about 90 us; the parameters are fixed now)
         self._gaussian_grad = _GaussianMLPGrad.of(self)
