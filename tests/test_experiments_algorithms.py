@@ -532,17 +532,36 @@ def test_other_policies_and_settings_take_sb3s_collect_rollouts(policy: object, 
 
 @pytest.mark.parametrize("activation", [torch.nn.Tanh, torch.nn.ReLU])
 @pytest.mark.parametrize("train_log_std", [False, True])
-def test_the_hand_written_imitation_gradient_is_autograds(activation: type, train_log_std: bool) -> None:
+@pytest.mark.parametrize(
+    "gsde",
+    [{}, {"use_sde": True}, {"use_sde": True, "policy_kwargs": {"full_std": False, "log_std_init": -1.0}}],
+    ids=["gaussian", "gsde", "gsde-one-std-per-feature"],
+)
+def test_the_hand_written_imitation_gradient_is_autograds(
+    activation: type, train_log_std: bool, gsde: dict[str, Any]
+) -> None:
     """Self-imitation's clipped negative log-likelihood, some of it above the clip: the same
     loss as autograd's and, for every actor parameter, the same gradient to rounding; the
-    critic's gradients (and ``log_std``'s unless fitted) are left alone."""
+    critic's gradients (and ``log_std``'s unless fitted) are left alone. With gSDE too (the
+    log-probability under SB3's StateDependentNoiseDistribution, its std a matrix)."""
     from sb3_latent_bonus.experiments.algorithms import FastPPO, LeanMlpPolicy
 
-    model = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, device="cpu", policy_kwargs={"activation_fn": activation})
+    policy_kwargs = {"activation_fn": activation, **gsde.get("policy_kwargs", {})}
+    model = FastPPO(
+        LeanMlpPolicy,
+        _venv(),
+        n_steps=64,
+        device="cpu",
+        use_sde=gsde.get("use_sde", False),
+        policy_kwargs=policy_kwargs,
+    )
     policy = model.policy
     torch.manual_seed(4)
+    if gsde:  # a log_std that differs per entry, so that its gradient's layout is tested
+        with torch.no_grad():
+            policy.log_std.add_(0.3 * torch.randn_like(policy.log_std))
     obs, actions = torch.randn(37, 18), 3 * torch.randn(37, 2)
-    max_nlogp = 6.0
+    max_nlogp = 6.0 if not gsde else float(torch.median(-policy.get_distribution(obs).log_prob(actions).detach()))
     nlogp = -policy.get_distribution(obs).log_prob(actions)
     assert (nlogp > max_nlogp).any() and (nlogp < max_nlogp).any()
     policy.zero_grad(set_to_none=True)
@@ -601,3 +620,5 @@ def test_self_imitation_with_the_lean_policy_takes_autograds_steps(monkeypatch: 
 
     other = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, device="cpu", policy_kwargs={"share_features_extractor": False})
     assert other.policy.imitation_grad_(torch.zeros(2, 18), torch.zeros(2, 2), 5.0, False) is None  # type: ignore[operator]
+    expln = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, device="cpu", use_sde=True, policy_kwargs={"use_expln": True})
+    assert expln.policy.imitation_grad_(torch.zeros(2, 18), torch.zeros(2, 2), 5.0, False) is None  # type: ignore[operator]

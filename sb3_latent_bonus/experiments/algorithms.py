@@ -453,6 +453,62 @@ class _MLPCritic:
         return loss
 
 
+class _SDEActorGrad:
+    """The actor's half of :class:`_GaussianMLPGrad` for gSDE (SB3's
+    ``StateDependentNoiseDistribution`` with ``exp`` std, features not learnt, no squashing):
+    the log-probability of actions under the Gaussian of mean ``action_net(latent)`` and
+    variance ``latent**2 @ std**2 + epsilon`` (``latent`` the actor's last hidden layer, held
+    fixed there as SB3 detaches it), and its gradient written back through the mean into the
+    actor's layers and head, and through the variance into ``log_std``."""
+
+    def __init__(self, policy: LeanMlpPolicy, dist: StateDependentNoiseDistribution) -> None:
+        assert policy._numpy_layers is not None
+        self.pi = policy._numpy_layers[0]
+        self.action_net = policy._lean_heads[0]
+        self.log_std: nn.Parameter = policy.log_std
+        self.epsilon = float(dist.epsilon)
+
+    @classmethod
+    def of(cls, policy: nn.Module) -> _SDEActorGrad | None:
+        """For a :class:`LeanMlpPolicy` with gSDE on its lean layers (see the class docs) whose
+        actor layers and head have biases; ``None`` otherwise."""
+        if not isinstance(policy, LeanMlpPolicy) or policy._numpy_layers is None:
+            return None
+        dist = policy.action_dist
+        if not isinstance(dist, StateDependentNoiseDistribution) or dist.use_expln or dist.learn_features:
+            return None
+        log_std = getattr(policy, "log_std", None)
+        linears = [*(lin for lin, _ in policy._numpy_layers[0]), policy._lean_heads[0]]
+        if not isinstance(log_std, nn.Parameter) or log_std.dim() != 2 or any(lin.bias is None for lin in linears):
+            return None
+        return cls(policy, dist)
+
+    def evaluate_actor(self, features: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, tuple[Any, ...]]:
+        """The log-probabilities of ``actions`` given the flattened observations ``features``
+        (``get_distribution(obs).log_prob(actions)``'s to float rounding), and what
+        :meth:`set_actor_grad` needs."""
+        pi_inputs, mean = _mlp_forward(self.pi, self.action_net, features)
+        var_std = th.exp(self.log_std) ** 2  # (latent, 1) without full_std: broadcast over the actions
+        latent_sq = pi_inputs[-1] ** 2
+        scale = th.sqrt(latent_sq @ var_std.expand(latent_sq.shape[1], mean.shape[1]) + self.epsilon)
+        log_prob = (-((actions - mean) ** 2) / (2 * scale**2) - scale.log() - _LOG_SQRT_2PI).sum(dim=1)
+        return log_prob, (pi_inputs, actions, mean, scale, latent_sq, var_std)
+
+    def set_actor_grad(self, actor: tuple[Any, ...], g_log_prob: th.Tensor, with_log_std: bool = True) -> None:
+        """Set the ``.grad`` of the actor's layers and head (and of ``log_std`` with
+        ``with_log_std``) for a loss whose gradient in the log-probabilities is ``g_log_prob``."""
+        pi_inputs, actions, mean, scale, latent_sq, var_std = actor
+        z = (actions - mean) / scale
+        g = g_log_prob.unsqueeze(1)
+        _mlp_backward(self.pi, self.action_net, pi_inputs, g * z / scale)
+        if with_log_std:
+            # d log_prob / d var = (z**2 - 1) / (2 var); d var / d log_std = 2 latent**2 std**2
+            g_var = latent_sq.t() @ (g * (z * z - 1.0) / (scale * scale))
+            if var_std.shape[1] == 1:  # one std per latent entry: summed over the actions
+                g_var = g_var.sum(dim=1, keepdim=True)
+            _set_grad(self.log_std, th.mul, g_var, var_std)
+
+
 def _mlp_forward(
     hidden: list[tuple[nn.Linear, Any]], head: nn.Linear, x: th.Tensor
 ) -> tuple[list[th.Tensor], th.Tensor]:
@@ -605,7 +661,9 @@ class LeanMlpPolicy(ActorCriticPolicy):
         self._numpy_layers = layers if gaussian or sde else None
         self._lean_heads: tuple[nn.Linear, nn.Linear] = (self.action_net, self.value_net)  # type: ignore[assignment]
         # for imitation_grad_'s every step (of() costs about 90 us; the parameters are fixed now)
-        self._gaussian_grad = _GaussianMLPGrad.of(self)
+        self._gaussian_grad: _GaussianMLPGrad | _SDEActorGrad | None = _GaussianMLPGrad.of(self) or _SDEActorGrad.of(
+            self
+        )
 
     def _lean_latents(self, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
         """The actor's and critic's latents, as ``mlp_extractor(extract_features(obs))``."""
@@ -655,8 +713,9 @@ class LeanMlpPolicy(ActorCriticPolicy):
         ``train_log_std``) for the loss ``mean(clamp(-log_prob(actions), max=max_nlogp))`` and
         returns that loss; the critic's gradients are left as they are. The same loss as
         autograd's and its gradient to float rounding (tested), through the actor's half of
-        the PPO gradient (:class:`_GaussianMLPGrad`). ``None`` where that does not apply (off
-        the lean path, a bias-free layer): the callback then uses autograd.
+        the PPO gradient (:class:`_GaussianMLPGrad`; with gSDE :class:`_SDEActorGrad`).
+        ``None`` where that does not apply (off the lean layers, a bias-free layer, gSDE with
+        ``use_expln`` or ``learn_features``): the callback then uses autograd.
         """
         grad = self._gaussian_grad
         if grad is None:
