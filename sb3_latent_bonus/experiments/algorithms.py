@@ -38,7 +38,8 @@ gradient clip and the fused Adam step called directly (bit for bit, tested). Wit
 ``manual_grad=False`` its update is SB3's bit for bit. :class:`LeanMlpPolicy` also writes the
 gradient of self-imitation's steps out by hand (``imitation_grad_``, the hook
 :class:`~sb3_latent_bonus.callbacks.SelfImitationCallback` calls; autograd's to float rounding,
-tested): the ``paper-ppo`` grids take 256 of those steps after every update.
+tested), for its diagonal Gaussian and for gSDE (:class:`_SDEActorGrad`): the ``paper-ppo``
+grids take 256 of those steps after every update.
 
 Both collect their rollouts through :class:`_LeanRollouts` (since 0.4, ``lean_rollouts=True``):
 SB3's ``collect_rollouts`` step for step, with :class:`LeanMlpPolicy`'s forward pass run in
