@@ -458,8 +458,14 @@ def _one_rollout(
     ``log_probs`` local; returns the model and what ``collect_rollouts`` returned."""
     from sb3_latent_bonus.callbacks import ActionEntropyBonusCallback
 
+    model_kwargs = dict(model_kwargs or {})
+    policy_kwargs = {**policy_kwargs, **model_kwargs.pop("policy_kwargs", {})}
     callbacks = [ActionEntropyBonusCallback(beta=0.5), *([probe] if probe is not None else [])]
-    model, callback = _set_up(algo, lean, callbacks=callbacks, policy_kwargs=policy_kwargs, **(model_kwargs or {}))
+    model, callback = _set_up(algo, lean, callbacks=callbacks, policy_kwargs=policy_kwargs, **model_kwargs)
+    if model.use_sde:  # a gSDE std that differs per entry, on both sides of 0 (expln's two branches)
+        with torch.no_grad():
+            log_std = model.policy.log_std
+            log_std.add_(0.6 * torch.randn(log_std.shape, generator=torch.Generator().manual_seed(3)))
     complete = model.collect_rollouts(model.env, callback, model.rollout_buffer, 128)  # type: ignore[attr-defined]
     return model, complete
 
@@ -468,6 +474,8 @@ _GSDE = [
     {},
     {"use_sde": True, "sde_sample_freq": 16},  # one noise matrix per env, drawn every 16 steps
     {"use_sde": True, "sde_sample_freq": -1},  # drawn once per rollout
+    {"use_sde": True, "sde_sample_freq": 8, "policy_kwargs": {"full_std": False}},  # one std per feature
+    {"use_sde": True, "sde_sample_freq": 8, "policy_kwargs": {"use_expln": True}},
 ]
 
 
@@ -502,6 +510,25 @@ def test_the_lean_rollouts_fill_the_buffer_as_sb3s_collect_rollouts(
     assert ours.num_timesteps == theirs.num_timesteps == 512  # type: ignore[attr-defined]
     assert len(ours.ep_info_buffer) == len(theirs.ep_info_buffer) == 4  # type: ignore[attr-defined]
     assert probe.seen == {torch.Tensor}  # as SB3's: values and log_probs are tensors for callbacks
+
+
+@pytest.mark.parametrize("rows", [1, 3, 4])
+def test_the_numpy_gsde_actions_use_the_noise_matrix_sb3_picks(rows: int) -> None:
+    """gSDE in NumPy: one row, or a count of rows other than the envs', takes the single
+    exploration matrix, one row per env takes that env's (SB3's get_noise); the actions and
+    log-probabilities are the policy's own forward pass's to float rounding."""
+    import numpy as np
+
+    from sb3_latent_bonus.experiments.algorithms import _NumpyActorCritic
+
+    model, _ = _set_up("trpo", use_sde=True)
+    model.policy.reset_noise(4)
+    obs = np.random.default_rng(0).normal(size=(rows, 18)).astype(np.float32)
+    actions, values, log_prob = _NumpyActorCritic(model.policy).act(obs)
+    with torch.no_grad():
+        expected = model.policy(torch.as_tensor(obs))
+    for got, want in zip((actions, values, log_prob), expected):
+        np.testing.assert_allclose(got.reshape(want.shape), want.numpy(), rtol=1e-5, atol=1e-6)
 
 
 @pytest.mark.parametrize("gsde", [{}, {"use_sde": True, "sde_sample_freq": 4}])

@@ -662,7 +662,7 @@ class LeanMlpPolicy(ActorCriticPolicy):
         self._numpy_layers = layers if gaussian or sde else None
         self._lean_heads: tuple[nn.Linear, nn.Linear] = (self.action_net, self.value_net)  # type: ignore[assignment]
         # for imitation_grad_'s every step (of() costs about 90 us; the parameters are fixed now)
-        self._gaussian_grad: _GaussianMLPGrad | _SDEActorGrad | None = _GaussianMLPGrad.of(self) or _SDEActorGrad.of(
+        self._imitation_grad: _GaussianMLPGrad | _SDEActorGrad | None = _GaussianMLPGrad.of(self) or _SDEActorGrad.of(
             self
         )
 
@@ -718,7 +718,7 @@ class LeanMlpPolicy(ActorCriticPolicy):
         ``None`` where that does not apply (off the lean layers, a bias-free layer, gSDE with
         ``use_expln`` or ``learn_features``): the callback then uses autograd.
         """
-        grad = self._gaussian_grad
+        grad = self._imitation_grad
         if grad is None:
             return None
         with th.no_grad():
