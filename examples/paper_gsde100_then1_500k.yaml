@@ -9,7 +9,11 @@
 # reference (latent 22 of 36 against 18, the oracle 25 against 16), solved as many or more
 # (8 against 8, 5 against 4) and raised the mean final success (0.348 against 0.264, 0.283
 # against 0.190).
-# Run in sittings; every finished run's results.json is committed in
+# First sitting (2026-12-19): latent and the oracle only (--methods latent,oracle, into
+# runs/paper-gsde100-then1-500k-lo), 80 of 100 runs, tasks 1,000,000-1,000,007: more runs found
+# the reward than with the Gaussian grid (latent 32 of 40 against 20) and fewer were solved
+# (14 against 16; the oracle 10 against 17). Not taken further (docs "Experiments").
+# Every finished run's results.json is committed in
 # docs/results/paper-trpo-gsde100-then1-500k/runs/; to resume, copy them in and run:
 #   mkdir -p runs/paper-gsde100-then1-500k && cp docs/results/paper-trpo/encoder.pt runs/paper-gsde100-then1-500k/
 #   cp -r docs/results/paper-trpo-gsde100-then1-500k/runs runs/paper-gsde100-then1-500k/   # to resume
