@@ -137,7 +137,8 @@ class _NumpyActorCritic:
         matrix`` (one matrix per row where there is one per env, as ``reset_noise(n_envs)``
         draws them, else the single one), the Gaussian's variance ``latent**2 @ std**2 +
         epsilon``. It draws nothing: the matrices are those the policy's last ``reset_noise``
-        drew."""
+        drew. ``get_std`` is written out in NumPy: calling the distribution's own (torch) made
+        this forward pass about 58 -> 75 us per call on 4 observations (an ad hoc timing)."""
         log_std = self.log_std
         if dist.use_expln:  # get_std's expln: exp below 0, log1p(x) + 1 above
             safe = log_std * (log_std > 0) + np.float32(dist.epsilon)
@@ -194,7 +195,6 @@ class _LeanRollouts:
             and type(rollout_buffer) is RolloutBuffer
             and isinstance(self._last_obs, np.ndarray)  # type: ignore[attr-defined]
             and self.device.type == "cpu"  # type: ignore[attr-defined]
-            and bool(self.use_sde) == isinstance(policy.action_dist, StateDependentNoiseDistribution)  # type: ignore[attr-defined]
         )
         return _NumpyActorCritic(policy) if ok else None  # type: ignore[arg-type]
 
