@@ -20,12 +20,14 @@ from sb3_latent_bonus.bonus import BonusModel
 from sb3_latent_bonus.callbacks import (
     ActionEntropyBonusCallback,
     BonusCheckpointCallback,
+    GaussianOnSuccess,
     MaxActionStd,
     RolloutLengthOnSuccess,
     SelfImitationCallback,
     SettingsOnSuccess,
     VAERetrainCallback,
     find_bonus_models,
+    sde_to_gaussian,
 )
 from sb3_latent_bonus.data import PriorTaskDataset, RolloutLogger
 from sb3_latent_bonus.density import VAEDensity
@@ -77,6 +79,7 @@ __all__ = [
     "ConstantBeta",
     "ExponentialBeta",
     "FeatureMap",
+    "GaussianOnSuccess",
     "IdentityFeatures",
     "InversePowerBeta",
     "LatentEntropyBonusWrapper",
@@ -99,6 +102,7 @@ __all__ = [
     "find_bonus_models",
     "make_schedule",
     "sample_task",
+    "sde_to_gaussian",
     "task_split",
     "train_encoder",
 ]

@@ -462,6 +462,9 @@ class SelfImitationCallback(BaseCallback):
         if not self.actions or self.n_updates == 0:
             return None
         policy = cast(ActorCriticPolicy, self.model.policy)
+        params = list(policy.parameters())
+        if len(params) != len(self._policy_params) or any(a is not b for a, b in zip(params, self._policy_params)):
+            self._parameters_changed(policy, params)
         discrete = isinstance(self.model.action_space, spaces.Discrete)
         losses = []
         n = len(self.actions)
@@ -502,6 +505,24 @@ class SelfImitationCallback(BaseCallback):
         mean = float(np.mean(losses))
         self.logger.record("sil/loss", mean)
         return mean
+
+
+    def _parameters_changed(self, policy: Any, params: list[torch.nn.Parameter]) -> None:
+        """The policy's parameters were replaced since the last update (a new ``log_std``, by
+        :func:`sde_to_gaussian`): drop the replaced ones from the optimizer (and their state),
+        take the new ``log_std`` in with ``train_log_std``."""
+        assert self._optimizer is not None
+        self._policy_params = params
+        alive = {id(p) for p in params}
+        for group in self._optimizer.param_groups:
+            for p in group["params"]:
+                if id(p) not in alive:
+                    self._optimizer.state.pop(p, None)
+            group["params"] = [p for p in group["params"] if id(p) in alive]
+        log_std = getattr(policy, "log_std", None)
+        held = {id(p) for group in self._optimizer.param_groups for p in group["params"]}
+        if self.train_log_std and isinstance(log_std, torch.nn.Parameter) and id(log_std) not in held:
+            self._optimizer.param_groups[0]["params"].append(log_std)
 
 
 def _adam_kwargs(optimizer_kwargs: dict[str, Any] | None, learning_rate: float) -> dict[str, Any]:
@@ -818,6 +839,123 @@ class SettingsOnSuccess(_SwitchOnSuccess):
                     setattr(model.rollout_buffer, name, float(value))  # type: ignore[attr-defined]
         if self.verbose:
             print(f"SettingsOnSuccess: {self.settings} from step {model.num_timesteps}")
+
+
+class GaussianOnSuccess(_SwitchOnSuccess):
+    """Replace a gSDE policy's exploration noise by a diagonal Gaussian with a
+    state-independent std (SB3's policy without ``use_sde``) once episodes have reached the
+    reward: noise that is correlated over time, or over states, until a success, and the plain
+    Gaussian policy after it.
+
+    gSDE (SB3's ``use_sde=True``) makes the action's variance a function of the state, ``latent
+    ** 2 @ std ** 2`` with ``latent`` the actor's last hidden layer; held for many steps, its
+    noise found the object pusher's reward in more runs than the Gaussian's, but those runs
+    converted less, also with fresh noise at every step after the first success (docs:
+    "Experiments"). This callback keeps gSDE until the ``n_successes``-th successful episode
+    ends and then changes the policy's distribution: the mean action is kept (the same action
+    head on the same layers), and the new ``log_std`` is the log of the root-mean-square of
+    gSDE's action std over the observations of the rollout in which that episode ended,
+    computed with the policy as it is at the switch. Until then it changes nothing: a run
+    takes the same steps as without it (tested).
+
+    The rollout in which that episode ends is trained on with gSDE; the Gaussian applies from
+    the next rollout on. The policy and the algorithm get ``use_sde=False`` (a saved model
+    loads as a Gaussian one), the new ``log_std`` replaces the old one in the policy's
+    optimizer (with fresh optimizer state), and a policy with a method ``distribution_changed()``
+    (the experiments' ``LeanMlpPolicy``) is told. It logs whether the switch has been made
+    (``train/gaussian_on``) and the std it starts from (``train/gaussian_start_std``, the mean
+    over the action's entries).
+
+    An episode succeeds as for :class:`RolloutLengthOnSuccess`.
+
+    :param n_successes: successful episodes that make the switch.
+    :param reward_threshold: an episode succeeds when its extrinsic return exceeds this.
+    :param max_observations: at most this many of the rollout's observations (evenly spaced)
+        give the new std.
+    """
+
+    def __init__(
+        self, n_successes: int = 1, reward_threshold: float = 0.0, max_observations: int = 4096, verbose: int = 0
+    ) -> None:
+        self.max_observations = _positive_int("max_observations", max_observations)
+        super().__init__(n_successes, reward_threshold, verbose)
+        self._observations: Any = None
+        #: the std (one entry per action dimension) the Gaussian started from (``None``: not yet).
+        self.start_std: np.ndarray | None = None
+
+    def _init_callback(self) -> None:
+        from stable_baselines3.common.distributions import StateDependentNoiseDistribution
+
+        super()._init_callback()
+        dist = getattr(self.model.policy, "action_dist", None)
+        if not isinstance(dist, StateDependentNoiseDistribution) or not getattr(self.model, "use_sde", False):
+            raise ValueError(
+                "GaussianOnSuccess replaces gSDE's noise by a Gaussian: it needs a model made with use_sde=True; "
+                f"{type(self.model).__name__}'s policy has {type(dist).__name__}"
+            )
+        if dist.bijector is not None:
+            raise ValueError(
+                "GaussianOnSuccess needs a policy without squash_output: a diagonal Gaussian has no tanh squashing"
+            )
+
+    def _on_rollout_end(self) -> None:
+        super()._on_rollout_end()
+        self.logger.record("train/gaussian_on", float(self.switched))
+
+    def _on_switch_marked(self) -> None:
+        buffer = self.model.rollout_buffer
+        n = buffer.buffer_size * buffer.n_envs
+        rows = np.linspace(0, n - 1, min(n, self.max_observations)).round().astype(np.int64)
+
+        def flat(a: np.ndarray) -> np.ndarray:
+            return np.array(a.reshape(n, *a.shape[2:])[rows], copy=True)
+
+        self._observations = map_batch(flat, buffer.observations)  # the buffer is reset before the switch
+
+    def _switch(self) -> None:
+        self.start_std = sde_to_gaussian(self.model, self._observations)
+        self._observations = None
+        self.logger.record("train/gaussian_start_std", float(self.start_std.mean()))
+        if self.verbose:
+            print(f"GaussianOnSuccess: std {self.start_std} from step {self.model.num_timesteps}")
+
+
+def sde_to_gaussian(model: OnPolicyAlgorithm, observations: Any) -> np.ndarray:
+    """Turn ``model``'s gSDE policy into a diagonal Gaussian one with the same mean actions and
+    a state-independent std: the root-mean-square of gSDE's action std over ``observations``
+    (a batch as the policy takes it). Returns that std, one entry per action dimension.
+
+    The policy and the algorithm get ``use_sde=False``; the new ``log_std`` parameter replaces
+    the old one in ``policy.optimizer`` (without optimizer state); a policy with a method
+    ``distribution_changed()`` is told (after everything else)."""
+    from stable_baselines3.common.distributions import DiagGaussianDistribution, StateDependentNoiseDistribution
+    from stable_baselines3.common.utils import obs_as_tensor
+
+    policy: Any = model.policy
+    dist = policy.action_dist
+    if not isinstance(dist, StateDependentNoiseDistribution) or dist.bijector is not None:
+        raise ValueError(
+            f"sde_to_gaussian needs a gSDE policy without squash_output (use_sde=True), got {type(dist).__name__}"
+        )
+    with torch.no_grad():
+        stddev = policy.get_distribution(obs_as_tensor(observations, policy.device)).distribution.stddev
+        std = stddev.square().mean(dim=0).sqrt()
+    old = policy.log_std
+    new = torch.nn.Parameter(std.log().to(old.dtype), requires_grad=old.requires_grad)
+    policy.log_std = new
+    policy.action_dist = DiagGaussianDistribution(int(std.shape[0]))
+    policy.use_sde = False
+    policy.dist_kwargs = None
+    model.use_sde = False
+    optimizer = getattr(policy, "optimizer", None)
+    if optimizer is not None:
+        for group in optimizer.param_groups:
+            group["params"] = [new if p is old else p for p in group["params"]]
+        optimizer.state.pop(old, None)
+    changed = getattr(policy, "distribution_changed", None)
+    if callable(changed):
+        changed()
+    return std.cpu().numpy()
 
 
 def _copy_row(batch: Any, i: int) -> Any:

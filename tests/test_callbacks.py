@@ -857,3 +857,123 @@ def test_settings_on_success_refuses_settings_the_algorithm_lacks() -> None:
     model = TRPO("MlpPolicy", DummyVecEnv([CounterEnv]), n_steps=10, batch_size=10, device="cpu")
     with pytest.raises(ValueError, match=r"settings \['clip_range'\] are not settings of TRPO"):
         model.learn(10, callback=SettingsOnSuccess(settings={"clip_range": 0.4}))
+
+
+def _gsde_model(algo_cls: type, env_fn: object = CounterEnv, **kwargs: object) -> object:
+    """``algo_cls`` with gSDE on 2 CounterEnvs, rollouts of 2 x 10 steps."""
+    extra = {"batch_size": 4, "n_epochs": 1} if algo_cls is PPO else {"batch_size": 4}
+    model = algo_cls(
+        "MlpPolicy", DummyVecEnv([env_fn] * 2), n_steps=10, seed=0, device="cpu", use_sde=True, **extra, **kwargs
+    )
+    model.set_logger(configure(None, []))
+    return model
+
+
+@pytest.mark.parametrize("algo_cls", [PPO, TRPO])
+def test_sde_to_gaussian_keeps_the_mean_and_takes_gsdes_root_mean_square_std(algo_cls: type) -> None:
+    import torch
+    from stable_baselines3.common.distributions import DiagGaussianDistribution
+
+    from sb3_latent_bonus import sde_to_gaussian
+
+    model = _gsde_model(algo_cls)
+    policy = model.policy
+    with torch.no_grad():
+        policy.log_std.add_(0.5 * torch.randn(policy.log_std.shape, generator=torch.Generator().manual_seed(1)))
+    obs = np.random.default_rng(0).normal(size=(7, 2)).astype(np.float32)
+    with torch.no_grad():
+        before = policy.get_distribution(torch.as_tensor(obs)).distribution
+        mean, var = before.mean.clone(), before.variance.clone()
+    old = policy.log_std
+    std = sde_to_gaussian(model, obs)
+    np.testing.assert_allclose(std, var.mean(dim=0).sqrt().numpy(), rtol=1e-6)
+    assert isinstance(policy.action_dist, DiagGaussianDistribution)
+    assert not policy.use_sde and not model.use_sde and policy.log_std is not old
+    assert policy.log_std.shape == (1,) and policy.log_std.requires_grad
+    with torch.no_grad():
+        after = policy.get_distribution(torch.as_tensor(obs)).distribution
+    torch.testing.assert_close(after.mean, mean)
+    np.testing.assert_allclose(after.stddev.numpy(), np.broadcast_to(std, (7, 1)), rtol=1e-6)
+    held = [p for group in policy.optimizer.param_groups for p in group["params"]]
+    assert any(p is policy.log_std for p in held) and not any(p is old for p in held)
+    with pytest.raises(ValueError, match=r"needs a gSDE policy without squash_output \(use_sde=True\)"):
+        sde_to_gaussian(model, obs)
+
+
+class _Distributions(BaseCallback):
+    """The policy's distribution class and ``exp(log_std)`` at each rollout's start (after
+    the callbacks before it)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.seen: list[tuple[str, np.ndarray]] = []
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        policy = self.model.policy
+        self.seen.append((type(policy.action_dist).__name__, policy.log_std.detach().exp().numpy().copy()))
+
+
+@pytest.mark.parametrize("algo_cls", [PPO, TRPO])
+def test_gaussian_on_success_replaces_gsde_from_the_rollout_after_the_first_success(
+    algo_cls: type, tmp_path: Path
+) -> None:
+    from sb3_latent_bonus import GaussianOnSuccess
+
+    model = _gsde_model(algo_cls, sde_sample_freq=4)
+    switch, seen = GaussianOnSuccess(), _Distributions()
+    model.learn(60, callback=[switch, seen])
+    names = [name for name, _ in seen.seen]
+    assert names == ["StateDependentNoiseDistribution", "DiagGaussianDistribution", "DiagGaussianDistribution"]
+    assert switch.switched_at == 20 and switch.start_std is not None
+    np.testing.assert_allclose(seen.seen[1][1], switch.start_std, rtol=1e-6)  # the std it started from
+    model.save(tmp_path / "model.zip")
+    loaded = algo_cls.load(tmp_path / "model.zip", device="cpu")
+    assert not loaded.use_sde and type(loaded.policy.action_dist).__name__ == "DiagGaussianDistribution"
+    np.testing.assert_allclose(loaded.policy.log_std.detach().numpy(), model.policy.log_std.detach().numpy())
+
+
+def test_gaussian_on_success_changes_nothing_without_a_success() -> None:
+    import torch
+
+    from sb3_latent_bonus import GaussianOnSuccess
+
+    never = partial(CounterEnv, rewarded_step=99)
+    switch = GaussianOnSuccess()
+    model = _gsde_model(PPO, never)  # each model made just before it learns: the constructor seeds torch
+    model.learn(60, callback=switch)
+    plain = _gsde_model(PPO, never)
+    plain.learn(60)
+    assert switch.switched_at is None and model.use_sde
+    for (name, a), b in zip(model.policy.state_dict().items(), plain.policy.state_dict().values()):
+        assert torch.equal(a, b), name
+
+
+@pytest.mark.parametrize("train_log_std", [False, True])
+def test_self_imitation_follows_the_new_log_std(train_log_std: bool) -> None:
+    from sb3_latent_bonus import GaussianOnSuccess, SelfImitationCallback
+
+    model = _gsde_model(PPO)
+    sil = SelfImitationCallback(n_updates=2, batch_size=4, train_log_std=train_log_std)
+    model.learn(60, callback=[sil, GaussianOnSuccess()])
+    held = [p for group in sil._optimizer.param_groups for p in group["params"]]  # type: ignore[union-attr]
+    alive = {id(p) for p in model.policy.parameters()}
+    assert all(id(p) in alive for p in held)
+    assert any(p is model.policy.log_std for p in held) == train_log_std
+    assert sil.update() is not None
+    assert all(p.grad is None for p in model.policy.parameters())  # the new log_std's too: cleared after the steps
+
+
+def test_gaussian_on_success_refuses_what_it_cannot_switch() -> None:
+    from sb3_latent_bonus import GaussianOnSuccess
+
+    plain = PPO("MlpPolicy", DummyVecEnv([CounterEnv]), n_steps=10, batch_size=10, device="cpu")
+    with pytest.raises(ValueError, match="needs a model made with use_sde=True"):
+        plain.learn(10, callback=GaussianOnSuccess())
+    squashed = _gsde_model(PPO, policy_kwargs={"squash_output": True})
+    with pytest.raises(ValueError, match="needs a policy without squash_output"):
+        squashed.learn(10, callback=GaussianOnSuccess())
+    with pytest.raises(ValueError, match="max_observations must be an int >= 1"):
+        GaussianOnSuccess(max_observations=0)

@@ -649,3 +649,59 @@ def test_self_imitation_with_the_lean_policy_takes_autograds_steps(monkeypatch: 
     assert other.policy.imitation_grad_(torch.zeros(2, 18), torch.zeros(2, 2), 5.0, False) is None  # type: ignore[operator]
     expln = FastPPO(LeanMlpPolicy, _venv(), n_steps=64, device="cpu", use_sde=True, policy_kwargs={"use_expln": True})
     assert expln.policy.imitation_grad_(torch.zeros(2, 18), torch.zeros(2, 2), 5.0, False) is None  # type: ignore[operator]
+
+
+class _GaussianAtStart(BaseCallback):
+    """Turns the gSDE policy into a Gaussian one when the rollout starts, as
+    ``GaussianOnSuccess`` does after a success (here: on fixed observations)."""
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        import numpy as np
+
+        from sb3_latent_bonus.callbacks import sde_to_gaussian
+
+        sde_to_gaussian(self.model, np.random.default_rng(0).normal(size=(16, 18)).astype(np.float32))
+
+
+@pytest.mark.parametrize("algo", ["trpo", "ppo"])
+def test_the_lean_paths_follow_a_distribution_changed_at_the_rollout_start(algo: str) -> None:
+    """A callback replaces gSDE by a Gaussian in on_rollout_start, after the NumPy rollouts
+    chose their path: the rollout is drawn from the Gaussian, as SB3's collect_rollouts draws
+    it, and the policy's lean forward, evaluate_actions and imitation gradient are the
+    Gaussian's."""
+    import numpy as np
+
+    from sb3_latent_bonus.experiments.algorithms import _GaussianMLPGrad
+
+    gsde = {"use_sde": True, "sde_sample_freq": 16}
+    theirs, _ = _one_rollout(algo, lean=False, probe=_GaussianAtStart(), model_kwargs=gsde)
+    ours, complete = _one_rollout(algo, lean=True, probe=_GaussianAtStart(), model_kwargs=gsde)
+    assert complete and not ours.use_sde
+    for name in ("actions", "values", "log_probs", "returns"):
+        np.testing.assert_allclose(
+            getattr(ours.rollout_buffer, name), getattr(theirs.rollout_buffer, name), rtol=1e-5, atol=1e-5
+        )
+    policy = ours.policy
+    assert policy._lean_layers is not None and isinstance(policy._imitation_grad, _GaussianMLPGrad)
+    obs = torch.as_tensor(ours.rollout_buffer.observations[:5, 0])
+    actions = torch.as_tensor(ours.rollout_buffer.actions[:5, 0])
+    _, log_prob, _ = policy.evaluate_actions(obs, actions)
+    with torch.no_grad():
+        expected = policy.get_distribution(obs).log_prob(actions)
+    torch.testing.assert_close(log_prob.detach(), expected)
+    np.testing.assert_allclose(ours.rollout_buffer.log_probs[:5, 0], expected.numpy(), rtol=1e-5, atol=1e-5)
+
+
+def test_fast_trpo_learns_on_after_gaussian_on_success() -> None:
+    from sb3_latent_bonus import GaussianOnSuccess
+    from sb3_latent_bonus.experiments.algorithms import LeanMlpPolicy
+
+    venv = make_vec_env(slb.ENV_ID, n_envs=4, seed=0, env_kwargs={"task_id": 2_000_000, "reward_type": "binary"})
+    model = FastTRPO(LeanMlpPolicy, venv, n_steps=64, batch_size=128, seed=0, device="cpu", use_sde=True)
+    switch = GaussianOnSuccess(reward_threshold=-1.0)  # every episode "succeeds": the switch after the first
+    model.learn(1024, callback=switch)
+    assert switch.switched_at == 512 and not model.use_sde  # 4 envs x 64 steps: the first episodes end at 400
+    assert torch.isfinite(model.policy.log_std).all() and model.policy.log_std.shape == (2,)

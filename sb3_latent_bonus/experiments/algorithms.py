@@ -210,6 +210,13 @@ class _LeanRollouts:
         if algo.use_sde:  # gSDE's noise, drawn where SB3's collect_rollouts draws it
             algo.policy.reset_noise(env.num_envs)
         callback.on_rollout_start()
+        # a callback may have changed the policy's distribution (GaussianOnSuccess): read it again
+        net = self._numpy_actor_critic(rollout_buffer)
+        if net is None:
+            raise RuntimeError(
+                "a callback's on_rollout_start changed the policy so that the NumPy rollouts no longer apply; "
+                "pass lean_rollouts=False"
+            )
         low, high = algo.action_space.low, algo.action_space.high
         gamma = np.float32(algo.gamma)
         n_envs = rollout_buffer.n_envs
@@ -639,6 +646,12 @@ class LeanMlpPolicy(ActorCriticPolicy):
 
     def _build(self, lr_schedule: Any) -> None:
         super()._build(lr_schedule)
+        self.distribution_changed()
+
+    def distribution_changed(self) -> None:
+        """Choose the lean paths for the policy's layers and distribution as they are now: called
+        after building, and by whatever replaces the distribution later
+        (:func:`~sb3_latent_bonus.callbacks.sde_to_gaussian`)."""
         from gymnasium import spaces
         from stable_baselines3.common.torch_layers import FlattenExtractor
 

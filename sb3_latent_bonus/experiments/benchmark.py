@@ -85,6 +85,10 @@ class BenchmarkConfig:
     :param success_settings: arguments of the
         :class:`~sb3_latent_bonus.callbacks.SettingsOnSuccess` every run adds (every method
         alike), e.g. ``{"settings": {"target_kl": 0.05}}``, or ``None`` (default) for none.
+    :param gaussian_on_success: arguments of the
+        :class:`~sb3_latent_bonus.callbacks.GaussianOnSuccess` every run adds (every method
+        alike; the runs need ``algo_kwargs`` with ``use_sde: true``), ``{}`` for its defaults,
+        or ``None`` (default) for none.
     :param encoder_kwargs: more arguments of :func:`~sb3_latent_bonus.encoder.train_encoder`
         for the latent method's encoder (e.g. ``{"latent_dim": 2}``), trained on the grid's
         prior tasks; ``encoder_epochs`` sets its epochs. An ``encoder.pt`` already in the
@@ -112,6 +116,7 @@ class BenchmarkConfig:
     rollout_schedule: dict[str, Any] | None = None
     action_std_cap: dict[str, Any] | None = None
     success_settings: dict[str, Any] | None = None
+    gaussian_on_success: dict[str, Any] | None = None
     encoder_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -154,6 +159,7 @@ class BenchmarkConfig:
             rollout_schedule=None if self.rollout_schedule is None else dict(self.rollout_schedule),
             action_std_cap=None if self.action_std_cap is None else dict(self.action_std_cap),
             success_settings=None if self.success_settings is None else dict(self.success_settings),
+            gaussian_on_success=None if self.gaussian_on_success is None else dict(self.gaussian_on_success),
         )
 
     @classmethod
@@ -479,6 +485,11 @@ def markdown_table(summary: dict[str, Any]) -> str:
         change = SettingsOnSuccess(**c["success_settings"])
         values = ", ".join(f"{k} {v:g}" for k, v in change.settings.items())
         vec += f", {values}{_after_successes(change.n_successes)}"
+    if c.get("gaussian_on_success") is not None:
+        from sb3_latent_bonus.callbacks import GaussianOnSuccess
+
+        gaussian = GaussianOnSuccess(**c["gaussian_on_success"])
+        vec += f", gSDE's noise replaced by a Gaussian{_after_successes(gaussian.n_successes)}"
     for name in ("algo_kwargs", "bonus_kwargs", "env_kwargs", "encoder_kwargs"):
         if c.get(name):
             vec += f", {name} {json.dumps(c[name], sort_keys=True)}"

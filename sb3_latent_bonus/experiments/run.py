@@ -14,7 +14,13 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
-from sb3_latent_bonus.callbacks import MaxActionStd, RolloutLengthOnSuccess, SelfImitationCallback, SettingsOnSuccess
+from sb3_latent_bonus.callbacks import (
+    GaussianOnSuccess,
+    MaxActionStd,
+    RolloutLengthOnSuccess,
+    SelfImitationCallback,
+    SettingsOnSuccess,
+)
 from sb3_latent_bonus.envs.tasks import NEW_TASK_ID_OFFSET
 from sb3_latent_bonus.experiments.methods import METHODS as METHOD_TABLE
 from sb3_latent_bonus.experiments.methods import get_method
@@ -65,6 +71,7 @@ _CALLBACK_SETTINGS: dict[str, type[BaseCallback]] = {
     "rollout_schedule": RolloutLengthOnSuccess,
     "action_std_cap": MaxActionStd,
     "success_settings": SettingsOnSuccess,
+    "gaussian_on_success": GaussianOnSuccess,  # last: the std it matches is the policy's after the others' changes
 }
 #: the arguments those callbacks get unless a run's own say otherwise.
 _CALLBACK_DEFAULTS: dict[str, dict[str, Any]] = {"self_imitation": SELF_IMITATION_DEFAULTS}
@@ -115,6 +122,10 @@ class RunSpec:
         :class:`~sb3_latent_bonus.callbacks.SettingsOnSuccess` that the run adds (every method
         alike), e.g. ``{"settings": {"learning_rate": 1e-3, "clip_range": 0.4}}``: the
         algorithm's settings from the first successful episode on; ``None`` (default): none.
+    :param gaussian_on_success: arguments of a
+        :class:`~sb3_latent_bonus.callbacks.GaussianOnSuccess` that the run adds (every method
+        alike; ``{}`` for its defaults): a gSDE policy (``algo_kwargs`` with ``use_sde``)
+        becomes a Gaussian one from the first successful episode on; ``None`` (default): none.
     """
 
     method: str
@@ -137,6 +148,7 @@ class RunSpec:
     rollout_schedule: dict[str, Any] | None = None
     action_std_cap: dict[str, Any] | None = None
     success_settings: dict[str, Any] | None = None
+    gaussian_on_success: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         method = get_method(self.method)
@@ -150,6 +162,8 @@ class RunSpec:
                 _callback(name, arguments)  # its own checks name the argument
             except TypeError as exc:
                 raise ValueError(f"{name}: {exc}") from exc
+        if self.gaussian_on_success is not None and not self.algo_kwargs.get("use_sde"):
+            raise ValueError("gaussian_on_success replaces gSDE's noise: it needs algo_kwargs with use_sde: true")
         if self.bonus_kwargs and not method.state_bonus:
             raise ValueError(f"bonus_kwargs are for the state-bonus methods; method {self.method!r} has no state bonus")
         if self.algo not in ALGOS:
