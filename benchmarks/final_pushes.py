@@ -12,8 +12,9 @@ Per run: the fraction of episodes that moved :math:`o_0`, the medians of the oth
 near 0 only when every episode leaves it at the same place), the fraction of episodes that
 reached the goal, and the fraction that reached it with the policy's mean action instead
 (``mean reached``, from the same starts). Prints, per method and whether the run ever reached the
-goal in training, the median of each over the runs, then the same per task (``--per-run``: every
-run's row too).
+goal in training, the median of each over the runs; per method, how many runs are solved (final
+success >= 0.8), how many final policies' mean action reaches the goal (in most episodes), and
+how many both; then the medians per task (``--per-run``: every run's row too).
 
     python benchmarks/final_pushes.py runs/conv16/reference_262144 [--episodes 10] [--per-run]
 
@@ -39,6 +40,7 @@ from sb3_latent_bonus.envs.tasks import PusherLayout
 from sb3_latent_bonus.experiments.diagnose import load_run, policy_episodes
 
 MOVED = 0.05
+SOLVED = 0.8  # a run is solved at this final success (issue 11's bar)
 KEYS = ("moved", "displacement", "closer", "end spread", "pusher path", "reached", "mean reached")
 
 
@@ -81,6 +83,7 @@ def main() -> None:
     torch.set_num_threads(1)
     groups: dict[tuple[str, bool], list[dict[str, float]]] = defaultdict(list)
     per_task: dict[tuple[str, bool, int], list[dict[str, float]]] = defaultdict(list)
+    counts: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0, 0])  # runs, solved, mean reached, both
     rows_per_run: list[tuple[str, dict[str, float]]] = []
     runs = sorted(p.parent for p in args.grid.glob("runs/*/model.zip"))
     if not runs:
@@ -91,6 +94,9 @@ def main() -> None:
         method = result["run_id"].split("-")[1]
         found = result["steps_to_first_success"] is not None
         figures = run_figures(run, args.episodes)
+        solved, mean_hit = result["final_success"] >= SOLVED, figures["mean reached"] > 0.5
+        for k, hit in enumerate((True, solved, mean_hit, solved and mean_hit)):
+            counts[method][k] += int(hit)
         groups[(method, found)].append(figures)
         per_task[(method, found, int(result["run_id"].split("-")[2].removeprefix("task")))].append(figures)
         rows_per_run.append((f"{result['run_id']} | {'yes' if found else 'no'}", figures))
@@ -100,6 +106,11 @@ def main() -> None:
     print("|---" * (len(KEYS) + 3) + "|")
     for (method, found), rows in sorted(groups.items()):
         print(f"| {method} | {'yes' if found else 'no'} | {len(rows)} | {_cells(rows)} |")
+    print(f"\nruns solved (final success >= {SOLVED}) and runs whose mean action reaches the goal (most episodes)\n")
+    print("| method | runs | solved | mean action reaches the goal | both |")
+    print("|---|---|---|---|---|")
+    for method, (n, solved, mean_hit, both) in sorted(counts.items()):
+        print(f"| {method} | {n} | {solved} | {mean_hit} | {both} |")
     print("\nper task\n")
     print("| method | reached the goal in training | task | runs | " + " | ".join(KEYS) + " |")
     print("|---" * (len(KEYS) + 4) + "|")

@@ -506,7 +506,6 @@ class SelfImitationCallback(BaseCallback):
         self.logger.record("sil/loss", mean)
         return mean
 
-
     def _parameters_changed(self, policy: Any, params: list[torch.nn.Parameter]) -> None:
         """The policy's parameters were replaced since the last update (a new ``log_std``, by
         :func:`sde_to_gaussian`): drop the replaced ones from the optimizer (and their state),
@@ -897,6 +896,10 @@ class GaussianOnSuccess(_SwitchOnSuccess):
             raise ValueError(
                 "GaussianOnSuccess needs a policy without squash_output: a diagonal Gaussian has no tanh squashing"
             )
+        if getattr(self.model.policy, "lstm_actor", None) is not None:
+            raise ValueError(
+                "GaussianOnSuccess needs a feed-forward policy: a recurrent one's distribution needs its LSTM states"
+            )
 
     def _on_rollout_end(self) -> None:
         super()._on_rollout_end()
@@ -908,7 +911,7 @@ class GaussianOnSuccess(_SwitchOnSuccess):
         rows = np.linspace(0, n - 1, min(n, self.max_observations)).round().astype(np.int64)
 
         def flat(a: np.ndarray) -> np.ndarray:
-            return np.array(a.reshape(n, *a.shape[2:])[rows], copy=True)
+            return a.reshape(n, *a.shape[2:])[rows]  # indexing by an array copies
 
         self._observations = map_batch(flat, buffer.observations)  # the buffer is reset before the switch
 
@@ -926,7 +929,8 @@ def sde_to_gaussian(model: OnPolicyAlgorithm, observations: Any) -> np.ndarray:
     (a batch as the policy takes it). Returns that std, one entry per action dimension.
 
     The policy and the algorithm get ``use_sde=False``; the new ``log_std`` parameter replaces
-    the old one in ``policy.optimizer`` (without optimizer state); a policy with a method
+    the old one in ``policy.optimizer`` (without optimizer state) wherever the optimizer held it
+    (SB3's policies give it every parameter); a policy with a method
     ``distribution_changed()`` is told (after everything else)."""
     from stable_baselines3.common.distributions import DiagGaussianDistribution, StateDependentNoiseDistribution
     from stable_baselines3.common.utils import obs_as_tensor

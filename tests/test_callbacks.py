@@ -975,5 +975,10 @@ def test_gaussian_on_success_refuses_what_it_cannot_switch() -> None:
     squashed = _gsde_model(PPO, policy_kwargs={"squash_output": True})
     with pytest.raises(ValueError, match="needs a policy without squash_output"):
         squashed.learn(10, callback=GaussianOnSuccess())
+    from sb3_contrib import RecurrentPPO
+
+    recurrent = RecurrentPPO("MlpLstmPolicy", DummyVecEnv([CounterEnv]), n_steps=10, batch_size=10, use_sde=True)
+    with pytest.raises(ValueError, match="needs a feed-forward policy"):
+        recurrent.learn(10, callback=GaussianOnSuccess())
     with pytest.raises(ValueError, match="max_observations must be an int >= 1"):
         GaussianOnSuccess(max_observations=0)

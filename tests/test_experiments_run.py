@@ -81,6 +81,11 @@ def test_summarise_by_hand() -> None:
         ({"method": "none", "action_std_cap": {"std": 1}}, "action_std_cap: .*unexpected keyword argument 'std'"),
         ({"method": "none", "success_settings": {"settings": {"lr": 1e-3}}}, r"unknown names \['lr'\]"),
         ({"method": "none", "success_settings": {"target_kl": 0.05}}, "success_settings: .*unexpected keyword"),
+        ({"method": "none", "gaussian_on_success": {}}, "gaussian_on_success .* needs algo_kwargs with use_sde"),
+        (
+            {"method": "none", "gaussian_on_success": {"max_observations": 0}, "algo_kwargs": {"use_sde": True}},
+            "max_observations must be an int >= 1",
+        ),
     ],
 )
 def test_bad_specs(kwargs: dict, match: str) -> None:
