@@ -906,7 +906,7 @@ class GaussianOnSuccess(_SwitchOnSuccess):
         self.logger.record("train/gaussian_on", float(self.switched))
 
     def _on_switch_marked(self) -> None:
-        buffer = self.model.rollout_buffer
+        buffer = cast(OnPolicyAlgorithm, self.model).rollout_buffer
         n = buffer.buffer_size * buffer.n_envs
         rows = np.linspace(0, n - 1, min(n, self.max_observations)).round().astype(np.int64)
 
@@ -916,7 +916,7 @@ class GaussianOnSuccess(_SwitchOnSuccess):
         self._observations = map_batch(flat, buffer.observations)  # the buffer is reset before the switch
 
     def _switch(self) -> None:
-        self.start_std = sde_to_gaussian(self.model, self._observations)
+        self.start_std = sde_to_gaussian(cast(OnPolicyAlgorithm, self.model), self._observations)
         self._observations = None
         self.logger.record("train/gaussian_start_std", float(self.start_std.mean()))
         if self.verbose:
