@@ -490,7 +490,7 @@ def test_the_lean_rollouts_fill_the_buffer_as_sb3s_collect_rollouts(
     theirs, _ = _one_rollout(algo, lean=False, model_kwargs=gsde, activation_fn=activation)
     probe = _LocalsProbe()
     ours, complete = _one_rollout(algo, lean=True, probe=probe, model_kwargs=gsde, activation_fn=activation)
-    assert ours._numpy_actor_critic(ours.rollout_buffer) is not None  # type: ignore[attr-defined]
+    assert ours._lean_applies(ours.rollout_buffer)  # type: ignore[attr-defined]
     assert complete
     a, b = ours.rollout_buffer, theirs.rollout_buffer  # type: ignore[attr-defined]
     assert a.full and a.pos == b.pos == 128
@@ -552,9 +552,9 @@ def test_the_lean_rollouts_stop_when_a_callback_says_so() -> None:
 )
 def test_other_policies_and_settings_take_sb3s_collect_rollouts(policy: object, kwargs: dict[str, object]) -> None:
     lean, _ = _set_up("trpo")
-    assert lean._numpy_actor_critic(lean.rollout_buffer) is not None  # type: ignore[attr-defined]
+    assert lean._lean_applies(lean.rollout_buffer)  # type: ignore[attr-defined]
     other, _ = _set_up("trpo", policy=policy, **kwargs)
-    assert other._numpy_actor_critic(other.rollout_buffer) is None  # type: ignore[attr-defined]
+    assert not other._lean_applies(other.rollout_buffer)  # type: ignore[attr-defined]
 
 
 @pytest.mark.parametrize("activation", [torch.nn.Tanh, torch.nn.ReLU])
@@ -693,6 +693,27 @@ def test_the_lean_paths_follow_a_distribution_changed_at_the_rollout_start(algo:
         expected = policy.get_distribution(obs).log_prob(actions)
     torch.testing.assert_close(log_prob.detach(), expected)
     np.testing.assert_allclose(ours.rollout_buffer.log_probs[:5, 0], expected.numpy(), rtol=1e-5, atol=1e-5)
+
+
+class _EluActorAtStart(BaseCallback):
+    """Replaces the actor's hidden layers by one ELU layer (which the lean paths do not know) in
+    on_rollout_start, after the NumPy rollouts chose their path."""
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        policy = self.model.policy
+        policy.mlp_extractor.policy_net = torch.nn.Sequential(torch.nn.Linear(18, 64), torch.nn.ELU())
+        policy.distribution_changed()
+        assert policy._numpy_layers is None
+
+
+def test_the_lean_rollouts_refuse_a_policy_changed_at_the_rollout_start() -> None:
+    with pytest.raises(RuntimeError, match="pass lean_rollouts=False"):
+        _one_rollout("trpo", lean=True, probe=_EluActorAtStart())
+    model, complete = _one_rollout("trpo", lean=False, probe=_EluActorAtStart())
+    assert complete and model.rollout_buffer.full  # SB3's own rollouts run on
 
 
 def test_fast_trpo_learns_on_after_gaussian_on_success() -> None:

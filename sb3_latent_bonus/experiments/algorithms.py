@@ -181,12 +181,14 @@ class _LeanRollouts:
 
     lean_rollouts: bool = True
 
-    def _numpy_actor_critic(self, rollout_buffer: Any) -> _NumpyActorCritic | None:
+    def _lean_applies(self, rollout_buffer: Any) -> bool:
+        """Whether the NumPy rollouts apply to this algorithm, its policy and ``rollout_buffer``
+        as they are now (the conditions in the class docs)."""
         from gymnasium import spaces
         from stable_baselines3.common.buffers import RolloutBuffer
 
         policy = getattr(self, "policy", None)
-        ok = (
+        return bool(
             self.lean_rollouts
             and isinstance(policy, LeanMlpPolicy)
             and getattr(policy, "_numpy_layers", None) is not None
@@ -196,12 +198,10 @@ class _LeanRollouts:
             and isinstance(self._last_obs, np.ndarray)  # type: ignore[attr-defined]
             and self.device.type == "cpu"  # type: ignore[attr-defined]
         )
-        return _NumpyActorCritic(policy) if ok else None  # type: ignore[arg-type]
 
     def collect_rollouts(self, env: VecEnv, callback: Any, rollout_buffer: Any, n_rollout_steps: int) -> bool:
         """Fill ``rollout_buffer`` with ``n_rollout_steps`` steps of every env (SB3's contract)."""
-        net = self._numpy_actor_critic(rollout_buffer)
-        if net is None:
+        if not self._lean_applies(rollout_buffer):
             return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)  # type: ignore[misc]
         algo: Any = self
         algo.policy.set_training_mode(False)
@@ -210,13 +210,16 @@ class _LeanRollouts:
         if algo.use_sde:  # gSDE's noise, drawn where SB3's collect_rollouts draws it
             algo.policy.reset_noise(env.num_envs)
         callback.on_rollout_start()
-        # a callback may have changed the policy's distribution (GaussianOnSuccess): read it again
-        net = self._numpy_actor_critic(rollout_buffer)
-        if net is None:
+        # the NumPy views are taken after on_rollout_start: a callback may have changed the
+        # policy's distribution there (GaussianOnSuccess)
+        if not self._lean_applies(rollout_buffer):
             raise RuntimeError(
-                "a callback's on_rollout_start changed the policy so that the NumPy rollouts no longer apply; "
-                "pass lean_rollouts=False"
+                "a callback's on_rollout_start changed the algorithm or its policy so that the NumPy "
+                "rollouts no longer apply (they need a LeanMlpPolicy with MLP layers and a diagonal Gaussian or gSDE, "
+                "a Box action space without squashing, a plain RolloutBuffer, NumPy observations, CPU); "
+                "pass lean_rollouts=False to the algorithm"
             )
+        net = _NumpyActorCritic(algo.policy)
         low, high = algo.action_space.low, algo.action_space.high
         gamma = np.float32(algo.gamma)
         n_envs = rollout_buffer.n_envs
