@@ -8,7 +8,10 @@ one markdown table, a row per grid and a column per method (the methods of the f
 its order): ``solved% / reached%`` (solved: final success >= 0.8, the aggregate's own
 ``solved_fraction``; reached: the run's first success came within its budget,
 ``ever_succeeded_fraction``). ``--png`` draws both, with the aggregate's 95% stratified-bootstrap
-interval of the solved fraction as error bars.
+interval of the solved fraction as error bars. ``--bar`` adds issue 11's bar for the last
+grid: latent's solved fraction (goal 0.6), its ratio to the oracle's in the same grid (goal
+0.9) and to each of full state, action entropy and none at that method's best grid of those
+given (goal 2; a grid without the method is skipped).
 """
 
 from __future__ import annotations
@@ -60,11 +63,39 @@ def _plot(grids: dict[str, dict[str, Any]], methods: list[str], png: str, title:
     plt.close(fig)
 
 
+BAR_BASELINES = ("full", "action_entropy", "none")
+
+
+def bar(grids: dict[str, dict[str, Any]]) -> list[str]:
+    """Issue 11's bar for the last of ``grids`` (see the module docs), one line per term."""
+    label, last = list(grids.items())[-1]
+    methods = last["methods"]
+    if "latent" not in methods:
+        return [f"the last grid ({label}) has no latent runs"]
+    latent = methods["latent"]["solved_fraction"]
+    low, high = methods["latent"]["solved_fraction_ci95"]
+    lines = [f"latent solves {latent:.0%} of runs in {label} (CI {low:.0%}-{high:.0%}; goal 60%)"]
+    if "oracle" in methods:
+        oracle = methods["oracle"]["solved_fraction"]
+        ratio = f"{latent / oracle:.2f}x" if oracle else "any multiple"
+        lines.append(f"latent / oracle ({oracle:.0%}), same grid: {ratio} (goal 0.9x)")
+    for method in BAR_BASELINES:
+        best = [(g["methods"][method]["solved_fraction"], name) for name, g in grids.items() if method in g["methods"]]
+        if not best:
+            lines.append(f"latent / {method}: no grid has {method} runs")
+            continue
+        value, name = max(best)
+        ratio = f"{latent / value:.2f}x" if value else "any multiple"
+        lines.append(f"latent / {method} at its best grid ({value:.0%}, {name}): {ratio} (goal 2x)")
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("grids", nargs="+", metavar="LABEL=GRID")
     parser.add_argument("--png", help="draw the two fractions per method and grid")
     parser.add_argument("--title", help="the figure's title")
+    parser.add_argument("--bar", action="store_true", help="issue 11's bar for the last grid")
     args = parser.parse_args()
     grids: dict[str, dict[str, Any]] = {}
     for item in args.grids:
@@ -82,6 +113,10 @@ def main() -> None:
             e = summary["methods"].get(m)
             cells.append("" if e is None else f"{e['solved_fraction']:.0%} / {e['ever_succeeded_fraction']:.0%}")
         print(f"| {label} | {len(summary['runs'])} | " + " | ".join(cells) + " |")
+    if args.bar:
+        print("\nissue 11's bar\n")
+        for line in bar(grids):
+            print(f"- {line}")
     if args.png:
         _plot(grids, methods, args.png, args.title)
         print(f"\nfigure: {args.png}")
