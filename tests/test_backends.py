@@ -37,13 +37,34 @@ JOBS = [(seed, 3 + seed % 4, 0.5 if seed == 0 else 0.0) for seed in range(6)]
 EXPECTED = [draw(seed, n) for seed, n, _ in JOBS]
 
 
+def draw_last(seed: int, n: int, marker_dir: str) -> dict[str, Any]:
+    """``draw``; job 0 waits until every other job has written its marker (up to 60 s), then
+    0.5 s more, so that it finishes last however long the backend's workers take to start."""
+    if seed == 0:
+        others = [Path(marker_dir, str(s)) for s, _, _ in JOBS if s != 0]
+        deadline = time.monotonic() + 60.0
+        while not all(m.exists() for m in others) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        time.sleep(0.5)
+    result = draw(seed, n)
+    Path(marker_dir, str(seed)).touch()
+    return result
+
+
 def check_results(backend: str, n_jobs: int, **kwargs: Any) -> None:
     seen: list[dict[str, Any]] = []
     results = run_jobs(draw, JOBS, backend=backend, n_jobs=n_jobs, on_result=seen.append, **kwargs)
     assert results == EXPECTED
     assert sorted(seen, key=lambda r: r["seed"]) == EXPECTED  # once per job
-    if n_jobs > 1:
-        assert seen[-1]["seed"] == 0  # in finish order
+    if n_jobs > 1:  # reported in finish order: job 0 waits for the others
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as marker_dir:
+            jobs = [(seed, n, marker_dir) for seed, n, _ in JOBS]
+            seen.clear()
+            last = run_jobs(draw_last, jobs, backend=backend, n_jobs=n_jobs, on_result=seen.append, **kwargs)
+        assert last == EXPECTED
+        assert seen[-1]["seed"] == 0
 
 
 def check_error(backend: str, n_jobs: int) -> None:
