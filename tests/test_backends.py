@@ -6,6 +6,7 @@ from __future__ import annotations
 import logging
 import re
 import sys
+import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -19,9 +20,8 @@ from sb3_latent_bonus.backends import BACKENDS, RAY_INSTALL, run_jobs
 from sb3_latent_bonus.experiments.run import RunSpec, run_one
 
 
-def draw(seed: int, n: int, delay: float = 0.0) -> dict[str, Any]:
-    """A pure job: ``n`` normal draws seeded by ``seed`` (after ``delay`` seconds)."""
-    time.sleep(delay)
+def draw(seed: int, n: int) -> dict[str, Any]:
+    """A pure job: ``n`` normal draws seeded by ``seed``."""
     x = np.random.default_rng(seed).normal(size=n)
     return {"seed": seed, "n": n, "sum": float(x.sum()), "max": float(x.max())}
 
@@ -32,16 +32,15 @@ def fail_on(seed: int, bad: int) -> int:
     return seed
 
 
-# Job 0 is slow, so with 2 workers it finishes last: results must still come back in job order.
-JOBS = [(seed, 3 + seed % 4, 0.5 if seed == 0 else 0.0) for seed in range(6)]
-EXPECTED = [draw(seed, n) for seed, n, _ in JOBS]
+JOBS = [(seed, 3 + seed % 4) for seed in range(6)]
+EXPECTED = [draw(seed, n) for seed, n in JOBS]
 
 
 def draw_last(seed: int, n: int, marker_dir: str) -> dict[str, Any]:
     """``draw``; job 0 waits until every other job has written its marker (up to 60 s), then
     0.5 s more, so that it finishes last however long the backend's workers take to start."""
     if seed == 0:
-        others = [Path(marker_dir, str(s)) for s, _, _ in JOBS if s != 0]
+        others = [Path(marker_dir, str(s)) for s, _ in JOBS if s != 0]
         deadline = time.monotonic() + 60.0
         while not all(m.exists() for m in others) and time.monotonic() < deadline:
             time.sleep(0.02)
@@ -52,18 +51,24 @@ def draw_last(seed: int, n: int, marker_dir: str) -> dict[str, Any]:
 
 
 def check_results(backend: str, n_jobs: int, **kwargs: Any) -> None:
+    """Results in job order, each reported once; with several workers in finish order (job 0,
+    which waits for the others, last)."""
     seen: list[dict[str, Any]] = []
-    results = run_jobs(draw, JOBS, backend=backend, n_jobs=n_jobs, on_result=seen.append, **kwargs)
+    with tempfile.TemporaryDirectory() as marker_dir:
+        if n_jobs > 1:
+            results = run_jobs(
+                draw_last,
+                [(*job, marker_dir) for job in JOBS],
+                backend=backend,
+                n_jobs=n_jobs,
+                on_result=seen.append,
+                **kwargs,
+            )
+        else:
+            results = run_jobs(draw, JOBS, backend=backend, n_jobs=n_jobs, on_result=seen.append, **kwargs)
     assert results == EXPECTED
     assert sorted(seen, key=lambda r: r["seed"]) == EXPECTED  # once per job
-    if n_jobs > 1:  # reported in finish order: job 0 waits for the others
-        import tempfile
-
-        with tempfile.TemporaryDirectory() as marker_dir:
-            jobs = [(seed, n, marker_dir) for seed, n, _ in JOBS]
-            seen.clear()
-            last = run_jobs(draw_last, jobs, backend=backend, n_jobs=n_jobs, on_result=seen.append, **kwargs)
-        assert last == EXPECTED
+    if n_jobs > 1:
         assert seen[-1]["seed"] == 0
 
 
