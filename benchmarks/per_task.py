@@ -80,9 +80,9 @@ def table(grid: dict[str, dict[str, Any]], compare: dict[str, dict[str, dict[str
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("grid", help="a benchmark folder with an aggregate results.json")
-    parser.add_argument("--compare", nargs="*", default=[], metavar="LABEL=GRID", help="grids to total on the same runs")
+    parser.add_argument("--compare", nargs="*", default=[], metavar="LABEL=GRID", help="other grids, same runs")
     args = parser.parse_args()
-    compare = {}
+    compare: dict[str, dict[str, dict[str, Any]]] = {}
     for item in args.compare:
         label, sep, path = item.partition("=")
         if not sep:
