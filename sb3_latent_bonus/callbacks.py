@@ -5,6 +5,7 @@ action std."""
 
 from __future__ import annotations
 
+import math
 import operator
 import os
 from pathlib import Path
@@ -88,7 +89,8 @@ class VAERetrainCallback(BaseCallback):
     the rollout buffer's rewards and recomputes returns and advantages, then refits.
 
     Each rollout it logs ``bonus/mean``, ``bonus/std``, ``bonus/raw_mean`` (``-ELBO``),
-    ``bonus/beta``, ``bonus/on``, ``bonus/normalizer_std``, ``vae/loss``, ``vae/n_latents``,
+    ``bonus/beta``, ``bonus/on``, ``bonus/normalizer_std``, ``vae/loss`` (the novelty model's
+    fit loss; not logged for RE3, which learns nothing), ``vae/n_latents``,
     the task return ``bonus/extrinsic_ep_rew_mean`` and ``bonus/success_rate``; when it scores
     the rollout itself, also ``bonus/reward_share`` and ``bonus/advantage_share``: the bonus's
     share of the rollout's absolute rewards (against the rewards as SB3 stored them: task reward
@@ -189,7 +191,8 @@ class VAERetrainCallback(BaseCallback):
             for key, value in values.items():
                 self.logger.record(key.replace("/", f"/{prefix}", 1), value)
             if result is not None:
-                self.logger.record(f"vae/{prefix}loss", result.loss)
+                if not math.isnan(result.loss):  # RE3 learns nothing: no loss to log
+                    self.logger.record(f"vae/{prefix}loss", result.loss)
                 self.logger.record(f"vae/{prefix}n_latents", result.n_latents)
                 if self.verbose:
                     print(f"VAE refit {result.iteration}: loss {result.loss:.3f} on {result.n_latents} latents")

@@ -89,6 +89,24 @@ def test_callback_logs_the_bonus_and_vae_keys(tmp_path: Path) -> None:
     assert float(rows[-1]["bonus/std"]) > 0.0
 
 
+@pytest.mark.parametrize(("density", "logs_loss"), [("rnd", True), ("re3", False)])
+def test_callback_logs_a_loss_only_for_a_model_that_learns(tmp_path: Path, density: str, logs_loss: bool) -> None:
+    venv = VecLatentEntropyBonus(make_vec_env(CounterEnv, n_envs=2), beta=0.5, density=density)
+    algo = _ppo(venv)
+    algo.set_logger(configure(str(tmp_path / "log"), ["csv"]))
+    algo.learn(120, callback=VAERetrainCallback())
+    import csv
+
+    with open(tmp_path / "log" / "progress.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert float(rows[-1]["vae/n_latents"]) == 40
+    losses = [row.get("vae/loss", "") for row in rows]
+    if logs_loss:
+        assert all(loss != "" and float(loss) >= 0.0 for loss in losses)
+    else:  # RE3's fit returns nan: the key is never written
+        assert "vae/loss" not in rows[-1]
+
+
 def test_callback_without_a_bonus_wrapper_raises() -> None:
     with pytest.raises(ValueError, match="no bonus wrapper in the training env"):
         _ppo(make_vec_env(CounterEnv, n_envs=1)).learn(20, callback=VAERetrainCallback())
