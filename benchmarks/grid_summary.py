@@ -11,7 +11,8 @@ its order): ``solved% / reached%`` (solved: final success >= 0.8, the aggregate'
 interval of the solved fraction as error bars. ``--bar`` adds issue 11's bar for the last
 grid: latent's solved fraction (goal 0.6), its ratio to the oracle's in the same grid (goal
 0.9) and to each of full state, action entropy and none at that method's best grid of those
-given (goal 2; a grid without the method is skipped).
+given (goal 2; a grid without the method is skipped), and, where the last grid has the method,
+within that grid too (the same settings for every method).
 """
 
 from __future__ import annotations
@@ -86,7 +87,11 @@ def bar(grids: dict[str, dict[str, Any]]) -> list[str]:
             continue
         value, name = max(best)
         ratio = f"{latent / value:.2f}x" if value else "any multiple"
-        lines.append(f"latent / {method} at its best grid ({value:.0%}, {name}): {ratio} (goal 2x)")
+        same = ""
+        if method in methods:
+            own = methods[method]["solved_fraction"]
+            same = f"; in the same grid ({own:.0%}): " + (f"{latent / own:.2f}x" if own else "any multiple")
+        lines.append(f"latent / {method} at its best grid ({value:.0%}, {name}): {ratio} (goal 2x){same}")
     return lines
 
 
