@@ -191,7 +191,7 @@ class VAERetrainCallback(BaseCallback):
             for key, value in values.items():
                 self.logger.record(key.replace("/", f"/{prefix}", 1), value)
             if result is not None:
-                if not math.isnan(result.loss):  # RE3 learns nothing: no loss to log
+                if not math.isnan(result.loss):  # a model that learns nothing (RE3) returns nan: no loss
                     self.logger.record(f"vae/{prefix}loss", result.loss)
                 self.logger.record(f"vae/{prefix}n_latents", result.n_latents)
                 if self.verbose:

@@ -1,8 +1,10 @@
 from __future__ import annotations
 
+import csv
 import os
 from functools import partial
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -71,15 +73,18 @@ def test_vec_wrapper_and_monitors_report_the_task_return(order: str) -> None:
     assert _returns(algo) and set(_returns(algo)) == {TASK_RETURN}
 
 
-def test_callback_logs_the_bonus_and_vae_keys(tmp_path: Path) -> None:
-    venv = VecLatentEntropyBonus(make_vec_env(CounterEnv, n_envs=2), beta=0.5)
+def _logged_rows(tmp_path: Path, **bonus_kwargs: Any) -> list[dict[str, str]]:
+    """The rows of ``progress.csv`` after 120 PPO steps on a bonus-wrapped VecEnv with the callback."""
+    venv = VecLatentEntropyBonus(make_vec_env(CounterEnv, n_envs=2), beta=0.5, **bonus_kwargs)
     algo = _ppo(venv)
     algo.set_logger(configure(str(tmp_path / "log"), ["csv"]))
     algo.learn(120, callback=VAERetrainCallback())
-    import csv
-
     with open(tmp_path / "log" / "progress.csv") as f:
-        rows = list(csv.DictReader(f))
+        return list(csv.DictReader(f))
+
+
+def test_callback_logs_the_bonus_and_vae_keys(tmp_path: Path) -> None:
+    rows = _logged_rows(tmp_path)
     keys = set(rows[-1])
     for key in ("bonus/mean", "bonus/std", "bonus/beta", "vae/loss", "vae/n_latents", "bonus/extrinsic_ep_rew_mean"):
         assert key in keys, key
@@ -91,14 +96,7 @@ def test_callback_logs_the_bonus_and_vae_keys(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(("density", "logs_loss"), [("rnd", True), ("re3", False)])
 def test_callback_logs_a_loss_only_for_a_model_that_learns(tmp_path: Path, density: str, logs_loss: bool) -> None:
-    venv = VecLatentEntropyBonus(make_vec_env(CounterEnv, n_envs=2), beta=0.5, density=density)
-    algo = _ppo(venv)
-    algo.set_logger(configure(str(tmp_path / "log"), ["csv"]))
-    algo.learn(120, callback=VAERetrainCallback())
-    import csv
-
-    with open(tmp_path / "log" / "progress.csv") as f:
-        rows = list(csv.DictReader(f))
+    rows = _logged_rows(tmp_path, density=density)
     assert float(rows[-1]["vae/n_latents"]) == 40
     losses = [row.get("vae/loss", "") for row in rows]
     if logs_loss:
@@ -393,8 +391,6 @@ def test_train_log_std_needs_a_gaussian_policy() -> None:
 def test_self_imitation_runs_with_other_on_policy_algorithms_and_dict_observations(
     algo_cls: type, tmp_path: Path
 ) -> None:
-    import csv
-
     from toy_envs import DictCounterEnv
 
     for env_fn, policy in ((CounterEnv, "MlpPolicy"), (DictCounterEnv, "MultiInputPolicy")):
