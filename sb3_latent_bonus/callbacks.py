@@ -232,15 +232,47 @@ class ActionEntropyBonusCallback(BaseCallback):
     :class:`SelfImitationCallback` reads. Logs ``bonus/mean``, ``bonus/std`` and
     ``bonus/beta`` each rollout, like :class:`VAERetrainCallback`.
 
+    A Gaussian policy on a bounded action box whose actions are clipped (SB3's default) can
+    raise ``-log pi(a|s)`` without bound by widening its std: the clipped actions the env sees
+    change no more once most fall outside the box, and the bonus grows with ``log std``.
+    ``bounded=True`` takes the density of the action squashed into the box instead, as SAC's
+    tanh policies do: with the box's centre ``c`` and half-width ``h``, the bonus is
+    ``beta * (-log pi(a|s) + sum_i log(1 - tanh((a_i - c_i) / h_i)^2))``, the negative log
+    density of ``c + h * tanh((a - c) / h)``. Its expectation, that action's entropy, is at most
+    the log volume of the box, so a std far beyond the box lowers it.
+
     :param beta: weight of the bonus, >= 0.
+    :param bounded: the density of the action squashed into the box (a ``Box`` action space
+        with finite bounds and a policy that clips its actions, not one with
+        ``squash_output=True``, whose ``log_prob`` already is the squashed action's); ``False``
+        (default, the paper's baseline): the Gaussian's own.
     """
 
-    def __init__(self, beta: float = 0.01, verbose: int = 0) -> None:
+    def __init__(self, beta: float = 0.01, bounded: bool = False, verbose: int = 0) -> None:
         super().__init__(verbose)
         if not (isinstance(beta, (int, float)) and beta >= 0):
             raise ValueError(f"beta must be a number >= 0, got {beta!r}")
+        if not isinstance(bounded, bool):
+            raise ValueError(f"bounded must be True or False, got {bounded!r}")
         self.beta = float(beta)
+        self.bounded = bounded
         self.stats = BonusStats()
+        self._centre: np.ndarray | None = None
+        self._half_width: np.ndarray | None = None
+
+    def _init_callback(self) -> None:
+        if not self.bounded:
+            return
+        space = self.model.action_space
+        if not isinstance(space, spaces.Box) or not (np.isfinite(space.low).all() and np.isfinite(space.high).all()):
+            raise ValueError(f"bounded=True needs a Box action space with finite bounds, got {space}")
+        if getattr(self.model.policy, "squash_output", False):
+            raise ValueError(
+                "bounded=True is for policies that clip their actions; this one squashes them "
+                "(squash_output=True) and its log_prob already is the squashed action's: use bounded=False"
+            )
+        low, high = space.low.astype(np.float64), space.high.astype(np.float64)
+        self._centre, self._half_width = (high + low) / 2, (high - low) / 2
 
     def _on_step(self) -> bool:
         log_probs = self.locals.get("log_probs")
@@ -250,8 +282,14 @@ class ActionEntropyBonusCallback(BaseCallback):
                 "ActionEntropyBonusCallback needs an on-policy algorithm (PPO, A2C, TRPO), "
                 f"got {type(self.model).__name__}"
             )
-        neg_log_pi = -(log_probs.detach().cpu().numpy() if isinstance(log_probs, torch.Tensor) else log_probs)
-        bonus = self.beta * np.asarray(neg_log_pi, dtype=np.float64).reshape(rewards.shape)
+        neg_log_pi = -np.asarray(
+            log_probs.detach().cpu().numpy() if isinstance(log_probs, torch.Tensor) else log_probs, dtype=np.float64
+        ).reshape(rewards.shape)
+        if self._centre is not None and self._half_width is not None:
+            neg_log_pi = neg_log_pi + _log_tanh_jacobian(
+                np.asarray(self.locals["actions"], dtype=np.float64), self._centre, self._half_width
+            ).reshape(rewards.shape)
+        bonus = self.beta * neg_log_pi
         for info, r in zip(self.locals.get("infos") or [], rewards.tolist()):
             info.setdefault("extrinsic_reward", r)  # as the bonus wrappers: the reward before any bonus
         rewards += bonus.astype(rewards.dtype)
@@ -262,6 +300,14 @@ class ActionEntropyBonusCallback(BaseCallback):
         self.logger.record("bonus/beta", self.beta)
         for key, value in self.stats.pop().items():
             self.logger.record(key, value)
+
+
+def _log_tanh_jacobian(actions: np.ndarray, centre: np.ndarray, half_width: np.ndarray) -> np.ndarray:
+    """``sum_i log(1 - tanh(u_i)^2)`` over the last axis, ``u = (actions - centre) / half_width``:
+    the log of the derivative of ``centre + half_width * tanh(u)`` by the action, computed as
+    ``2 * (log 2 - u - softplus(-2 u))``, exact for large ``|u|`` where ``tanh(u)^2`` rounds to 1."""
+    u = (actions - centre) / half_width
+    return np.sum(2.0 * (np.log(2.0) - u - np.logaddexp(0.0, -2.0 * u)), axis=-1)
 
 
 def _positive_int(name: str, value: object, low: int = 1) -> int:

@@ -185,6 +185,67 @@ def test_action_entropy_bonus_reaches_the_buffer(algo_cls: type, kwargs: dict) -
     np.testing.assert_allclose(algo.rollout_buffer.rewards[-1], seen[-1][1], rtol=1e-6)
 
 
+def test_bounded_action_entropy_bonus_is_the_density_of_the_squashed_action() -> None:
+    beta = 0.1
+    seen: list[tuple[np.ndarray, ...]] = []
+
+    class Spy(ActionEntropyBonusCallback):
+        def _on_step(self) -> bool:
+            before = self.locals["rewards"].copy()
+            ok = super()._on_step()
+            after = self.locals["rewards"].copy()
+            seen.append((before, after, self.locals["log_probs"].numpy(), self.locals["actions"]))
+            return ok
+
+    env = make_vec_env(lambda: CounterEnv(length=1000), n_envs=2)
+    algo = PPO("MlpPolicy", env, n_steps=8, batch_size=16, seed=0, device="cpu")
+    algo.learn(16, callback=Spy(beta=beta, bounded=True))
+    for before, after, log_probs, actions in seen:  # the box is [-1, 1]: centre 0, half-width 1
+        expected = -log_probs + np.log(1 - np.tanh(actions.astype(np.float64)) ** 2).sum(axis=1)
+        np.testing.assert_allclose(after, before + beta * expected, rtol=1e-5)
+
+
+def test_the_squash_jacobian_is_exact_and_scales_with_the_box() -> None:
+    from sb3_latent_bonus.callbacks import _log_tanh_jacobian
+
+    zero, one = np.zeros(1), np.ones(1)
+    assert _log_tanh_jacobian(np.zeros((1, 3)), np.zeros(3), np.ones(3)).tolist() == [0.0]
+    assert _log_tanh_jacobian(np.array([[1.0]]), one, 2 * one).tolist() == [0.0]  # the centre of [-1, 3]
+    np.testing.assert_allclose(_log_tanh_jacobian(np.array([[0.5]]), zero, one), np.log(1 - np.tanh(0.5) ** 2))
+    far = _log_tanh_jacobian(np.array([[30.0], [-30.0]]), zero, one)  # 1 - tanh(30)^2 rounds to 0
+    np.testing.assert_allclose(far, [2 * (np.log(2) - 30)] * 2, rtol=1e-12)
+
+
+def test_the_bounded_bonus_cannot_grow_with_the_std() -> None:
+    """Its mean over samples of N(0, std) is the squashed action's entropy, at most log 2 on
+    [-1, 1] for every std; the Gaussian's own -log pi grows as log std."""
+    from sb3_latent_bonus.callbacks import _log_tanh_jacobian
+
+    rng = np.random.default_rng(0)
+    bounded, gaussian = [], []
+    for std in (0.3, 1.0, 3.0, 100.0):
+        a = rng.normal(0.0, std, size=(100_000, 1))
+        neg_log_pi = 0.5 * (a[:, 0] / std) ** 2 + np.log(std) + 0.5 * np.log(2 * np.pi)
+        gaussian.append(neg_log_pi.mean())
+        bounded.append((neg_log_pi + _log_tanh_jacobian(a, np.zeros(1), np.ones(1))).mean())
+    assert np.all(np.diff(gaussian) > 0) and max(bounded) < np.log(2)
+    assert bounded[3] < bounded[0] < bounded[1]  # a std far beyond the box lowers it
+
+
+def test_the_bounded_bonus_refuses_what_it_cannot_bound() -> None:
+    from stable_baselines3.common.envs import IdentityEnv
+
+    with pytest.raises(ValueError, match="bounded must be True or False"):
+        ActionEntropyBonusCallback(bounded=1)  # type: ignore[arg-type]
+    discrete = PPO("MlpPolicy", IdentityEnv(3), n_steps=8, batch_size=8, device="cpu")
+    with pytest.raises(ValueError, match="bounded=True needs a Box action space with finite bounds"):
+        discrete.learn(8, callback=ActionEntropyBonusCallback(bounded=True))
+    squash = {"squash_output": True}
+    squashed = PPO("MlpPolicy", CounterEnv(), n_steps=8, batch_size=8, use_sde=True, policy_kwargs=squash, device="cpu")
+    with pytest.raises(ValueError, match="squash_output=True"):
+        squashed.learn(8, callback=ActionEntropyBonusCallback(bounded=True))
+
+
 def test_self_imitation_reads_the_reward_before_the_action_entropy_bonus() -> None:
     """The action-entropy bonus is positive at every step; self-imitation must not take every
     episode for a success (the callback writes info["extrinsic_reward"] as the wrappers do)."""

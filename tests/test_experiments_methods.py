@@ -47,7 +47,9 @@ def test_action_entropy_is_a_reward_bonus_for_every_algorithm() -> None:
     setup = get_method("action_entropy").apply(_venv(), PusherLayout(), entropy_beta=0.05)
     assert setup.algo_kwargs == {}  # never PPO's ent_coef
     (callback,) = setup.callbacks
-    assert isinstance(callback, ActionEntropyBonusCallback) and callback.beta == 0.05
+    assert isinstance(callback, ActionEntropyBonusCallback) and callback.beta == 0.05 and not callback.bounded
+    (bounded,) = get_method("action_entropy").apply(_venv(), PusherLayout(), entropy_bounded=True).callbacks
+    assert isinstance(bounded, ActionEntropyBonusCallback) and bounded.bounded
     none = get_method("none").apply(_venv(), PusherLayout())
     assert none.callbacks == [] and none.algo_kwargs == {} and not isinstance(none.venv, slb.VecLatentEntropyBonus)
 

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -304,6 +305,20 @@ def test_an_action_std_cap_is_added_to_a_run_and_logged(tmp_path: Path) -> None:
     np.testing.assert_array_equal(progress["train/std_cap_on"], [1, 1, 1, 1])
     config = BenchmarkConfig(action_std_cap={"max_std": 1.0, "n_successes": 1})
     assert config.run_spec("none", 1_000_000, 0).action_std_cap == {"max_std": 1.0, "n_successes": 1}
+
+
+def test_the_entropy_settings_reach_only_the_action_entropy_runs() -> None:
+    from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
+
+    config = BenchmarkConfig(entropy_beta=0.05, entropy_bounded=True)
+    spec = config.run_spec("action_entropy", 1_000_000, 0)
+    assert (spec.entropy_beta, spec.entropy_bounded) == (0.05, True)
+    other = config.run_spec("none", 1_000_000, 0)  # a run without the bonus keeps its spec, so it resumes
+    assert asdict(other) == asdict(BenchmarkConfig().run_spec("none", 1_000_000, 0))
+    with pytest.raises(ValueError, match="entropy_bounded is for method 'action_entropy', got method 'full'"):
+        RunSpec(method="full", entropy_bounded=True)
+    with pytest.raises(ValueError, match="entropy_bounded must be True or False"):
+        RunSpec(method="action_entropy", entropy_bounded="yes")  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize(("algo", "settings"), [("trpo", {"target_kl": 0.05}), ("ppo", {"clip_range": 0.4})])

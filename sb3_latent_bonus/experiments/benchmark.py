@@ -60,6 +60,10 @@ class BenchmarkConfig:
     :param total_steps: training steps per run.
     :param beta: bonus weight or schedule (the same for every state-bonus method).
     :param success_threshold: bonus switch-off threshold (the same for every method).
+    :param entropy_beta: weight of the ``action_entropy`` method's bonus.
+    :param entropy_bounded: the ``action_entropy`` method's bonus of the action squashed into
+        the action box (:class:`~sb3_latent_bonus.callbacks.ActionEntropyBonusCallback`'s
+        ``bounded``); ``False`` (default): the paper's ``-log pi(a|s)``.
     :param n_envs: envs per run.
     :param n_steps: rollout length per env.
     :param vec_env: ``"pusher"`` (:class:`~sb3_latent_bonus.envs.vector.PusherVecEnv`) or
@@ -105,6 +109,8 @@ class BenchmarkConfig:
     total_steps: int = 61_440
     beta: float | dict[str, Any] = 0.1
     success_threshold: float | None = None
+    entropy_beta: float = 0.01
+    entropy_bounded: bool = False
     n_envs: int = 8
     n_steps: int = 256
     vec_env: str = "pusher"
@@ -152,6 +158,8 @@ class BenchmarkConfig:
             beta=self.beta,
             success_threshold=self.success_threshold,
             encoder=encoder if method == "latent" else None,
+            entropy_beta=self.entropy_beta if method == "action_entropy" else RunSpec.entropy_beta,
+            entropy_bounded=self.entropy_bounded and method == "action_entropy",
             algo_kwargs=dict(self.algo_kwargs),
             bonus_kwargs=dict(self.bonus_kwargs) if method in BONUS_METHODS else {},
             env_kwargs=dict(self.env_kwargs),

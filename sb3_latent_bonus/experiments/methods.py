@@ -43,7 +43,9 @@ class Method:
         ``None``.
     :param density: the novelty model over phi(s): ``"vae"`` (the paper's), ``"rnd"`` or ``"re3"``
         (:mod:`sb3_latent_bonus.novelty`).
-    :param action_entropy: a ``-beta log pi(a|s)`` reward bonus instead (``entropy_beta``).
+    :param action_entropy: a ``-beta log pi(a|s)`` reward bonus instead (``entropy_beta``;
+        ``entropy_bounded``: of the action squashed into the box, see
+        :class:`~sb3_latent_bonus.callbacks.ActionEntropyBonusCallback`).
     """
 
     name: str
@@ -70,6 +72,7 @@ class Method:
         beta: float | dict[str, Any] = 0.1,
         success_threshold: float | None = None,
         entropy_beta: float = 0.01,
+        entropy_bounded: bool = False,
         **bonus_kwargs: Any,
     ) -> Setup:
         """Set the method up on ``venv`` (raw observations, no VecNormalize yet)."""
@@ -83,7 +86,7 @@ class Method:
             )
             return Setup(wrapped, [VAERetrainCallback()])
         if self.action_entropy:
-            return Setup(venv, [ActionEntropyBonusCallback(entropy_beta)])
+            return Setup(venv, [ActionEntropyBonusCallback(entropy_beta, bounded=entropy_bounded)])
         return Setup(venv)
 
 

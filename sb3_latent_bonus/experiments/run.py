@@ -101,6 +101,9 @@ class RunSpec:
         succeeded (``None``: never).
     :param encoder: path of the encoder (``latent`` only).
     :param entropy_beta: weight of the action-entropy bonus.
+    :param entropy_bounded: the action-entropy bonus of the action squashed into the action box
+        (:class:`~sb3_latent_bonus.callbacks.ActionEntropyBonusCallback`'s ``bounded``), which
+        a wider std cannot raise without bound; ``False`` (default): the paper's.
     :param window_steps: success is measured over the episodes of the last this many steps.
     :param env_kwargs: more arguments of the env.
     :param algo_kwargs: more arguments of the algorithm.
@@ -140,6 +143,7 @@ class RunSpec:
     success_threshold: float | None = None
     encoder: str | None = None
     entropy_beta: float = 0.01
+    entropy_bounded: bool = False
     window_steps: int = 20_000
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
@@ -164,6 +168,10 @@ class RunSpec:
                 raise ValueError(f"{name}: {exc}") from exc
         if self.gaussian_on_success is not None and not self.algo_kwargs.get("use_sde"):
             raise ValueError("gaussian_on_success replaces gSDE's noise: it needs algo_kwargs with use_sde: true")
+        if not isinstance(self.entropy_bounded, bool):
+            raise ValueError(f"entropy_bounded must be True or False, got {self.entropy_bounded!r}")
+        if self.entropy_bounded and not method.action_entropy:
+            raise ValueError(f"entropy_bounded is for method 'action_entropy', got method {self.method!r}")
         if self.bonus_kwargs and not method.state_bonus:
             raise ValueError(f"bonus_kwargs are for the state-bonus methods; method {self.method!r} has no state bonus")
         if self.algo not in ALGOS:
@@ -359,6 +367,7 @@ def run_one(spec: RunSpec, out_dir: str | Path, tensorboard: bool | None = None)
         beta=spec.beta,
         success_threshold=spec.success_threshold,
         entropy_beta=spec.entropy_beta,
+        entropy_bounded=spec.entropy_bounded,
         **spec.bonus_kwargs,
     )
     recorder = EpisodeRecorder()
