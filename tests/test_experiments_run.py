@@ -321,6 +321,24 @@ def test_the_entropy_settings_reach_only_the_action_entropy_runs() -> None:
         RunSpec(method="action_entropy", entropy_bounded="yes")  # type: ignore[arg-type]
 
 
+def test_a_bounded_action_entropy_run_rewards_less_for_the_same_first_actions(tmp_path: Path) -> None:
+    """The first rollout's actions do not depend on the bonus, so the bounded bonus of the same
+    actions is the paper's plus the (negative) tanh correction; on the 2-d box [-1, 1]^2 its
+    mean stays below the squashed action's largest entropy, 2 log 2."""
+    import numpy as np
+
+    from sb3_latent_bonus.experiments.diagnose import read_progress
+
+    raw = {}
+    for bounded in (False, True):
+        spec = RunSpec(method="action_entropy", entropy_bounded=bounded, total_steps=512, n_envs=2, n_steps=64)
+        result = run_one(spec, tmp_path / str(bounded))
+        assert result["spec"]["entropy_bounded"] is bounded
+        raw[bounded] = read_progress(tmp_path / str(bounded) / "progress.csv")["bonus/raw_mean"]
+    assert raw[True][0] < raw[False][0]
+    assert np.all(raw[True] < 2 * np.log(2))
+
+
 @pytest.mark.parametrize(("algo", "settings"), [("trpo", {"target_kl": 0.05}), ("ppo", {"clip_range": 0.4})])
 def test_success_settings_are_added_to_a_run_and_logged(tmp_path: Path, algo: str, settings: dict) -> None:
     from sb3_latent_bonus.experiments.benchmark import BenchmarkConfig
