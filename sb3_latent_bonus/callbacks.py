@@ -238,8 +238,11 @@ class ActionEntropyBonusCallback(BaseCallback):
     ``bounded=True`` takes the density of the action squashed into the box instead, as SAC's
     tanh policies do: with the box's centre ``c`` and half-width ``h``, the bonus is
     ``beta * (-log pi(a|s) + sum_i log(1 - tanh((a_i - c_i) / h_i)^2))``, the negative log
-    density of ``c + h * tanh((a - c) / h)``. Its expectation, that action's entropy, is at most
-    the log volume of the box, so a std far beyond the box lowers it.
+    density of ``c + h * tanh((a - c) / h)`` (a squashed action the bonus measures, not the
+    clipped one the env gets). Its expectation, that squashed action's entropy, is at most the
+    log volume of the box, so a std far beyond the box lowers it; each step's value has no lower
+    bound (about ``-2 beta sum_i |a_i - c_i| / h_i`` far outside the box), so it also costs a
+    policy whose mean action lies outside the box.
 
     :param beta: weight of the bonus, >= 0.
     :param bounded: the density of the action squashed into the box (a ``Box`` action space
@@ -271,7 +274,9 @@ class ActionEntropyBonusCallback(BaseCallback):
                 "bounded=True is for policies that clip their actions; this one squashes them "
                 "(squash_output=True) and its log_prob already is the squashed action's: use bounded=False"
             )
-        low, high = space.low.astype(np.float64), space.high.astype(np.float64)
+        low, high = space.low.astype(np.float64).ravel(), space.high.astype(np.float64).ravel()
+        if not np.all(high > low):
+            raise ValueError(f"bounded=True needs every action dimension to have high > low, got {space}")
         self._centre, self._half_width = (high + low) / 2, (high - low) / 2
 
     def _on_step(self) -> bool:
@@ -287,7 +292,9 @@ class ActionEntropyBonusCallback(BaseCallback):
         ).reshape(rewards.shape)
         if self._centre is not None and self._half_width is not None:
             neg_log_pi = neg_log_pi + _log_tanh_jacobian(
-                np.asarray(self.locals["actions"], dtype=np.float64), self._centre, self._half_width
+                np.asarray(self.locals["actions"], dtype=np.float64).reshape(rewards.size, -1),
+                self._centre,
+                self._half_width,
             ).reshape(rewards.shape)
         bonus = self.beta * neg_log_pi
         for info, r in zip(self.locals.get("infos") or [], rewards.tolist()):

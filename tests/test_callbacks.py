@@ -16,7 +16,7 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
-from toy_envs import CounterEnv
+from toy_envs import BoxActionsEnv, CounterEnv
 
 from sb3_latent_bonus import (
     ActionEntropyBonusCallback,
@@ -185,7 +185,10 @@ def test_action_entropy_bonus_reaches_the_buffer(algo_cls: type, kwargs: dict) -
     np.testing.assert_allclose(algo.rollout_buffer.rewards[-1], seen[-1][1], rtol=1e-6)
 
 
-def test_bounded_action_entropy_bonus_is_the_density_of_the_squashed_action() -> None:
+@pytest.mark.parametrize(("low", "high", "shape"), [(-1.0, 1.0, (1,)), (-1.0, 3.0, (2, 2))], ids=["1", "2x2"])
+def test_bounded_action_entropy_bonus_is_the_density_of_the_squashed_action(
+    low: float, high: float, shape: tuple[int, ...]
+) -> None:
     beta = 0.1
     seen: list[tuple[np.ndarray, ...]] = []
 
@@ -197,11 +200,14 @@ def test_bounded_action_entropy_bonus_is_the_density_of_the_squashed_action() ->
             seen.append((before, after, self.locals["log_probs"].numpy(), self.locals["actions"]))
             return ok
 
-    env = make_vec_env(lambda: CounterEnv(length=1000), n_envs=2)
+    env = make_vec_env(lambda: BoxActionsEnv(low, high, shape), n_envs=2)
     algo = PPO("MlpPolicy", env, n_steps=8, batch_size=16, seed=0, device="cpu")
     algo.learn(16, callback=Spy(beta=beta, bounded=True))
-    for before, after, log_probs, actions in seen:  # the box is [-1, 1]: centre 0, half-width 1
-        expected = -log_probs + np.log(1 - np.tanh(actions.astype(np.float64)) ** 2).sum(axis=1)
+    assert len(seen) == 8
+    centre, half_width = (high + low) / 2, (high - low) / 2
+    for before, after, log_probs, actions in seen:
+        u = (actions.astype(np.float64).reshape(2, -1) - centre) / half_width
+        expected = -log_probs + np.log(1 - np.tanh(u) ** 2).sum(axis=1)
         np.testing.assert_allclose(after, before + beta * expected, rtol=1e-5)
 
 
@@ -211,12 +217,13 @@ def test_the_squash_jacobian_is_exact_and_scales_with_the_box() -> None:
     zero, one = np.zeros(1), np.ones(1)
     assert _log_tanh_jacobian(np.zeros((1, 3)), np.zeros(3), np.ones(3)).tolist() == [0.0]
     assert _log_tanh_jacobian(np.array([[1.0]]), one, 2 * one).tolist() == [0.0]  # the centre of [-1, 3]
+    np.testing.assert_allclose(_log_tanh_jacobian(np.array([[3.0]]), one, 2 * one), np.log(1 - np.tanh(1.0) ** 2))
     np.testing.assert_allclose(_log_tanh_jacobian(np.array([[0.5]]), zero, one), np.log(1 - np.tanh(0.5) ** 2))
     far = _log_tanh_jacobian(np.array([[30.0], [-30.0]]), zero, one)  # 1 - tanh(30)^2 rounds to 0
     np.testing.assert_allclose(far, [2 * (np.log(2) - 30)] * 2, rtol=1e-12)
 
 
-def test_the_bounded_bonus_cannot_grow_with_the_std() -> None:
+def test_the_bounded_bonus_has_a_mean_below_the_box_log_volume_for_every_std() -> None:
     """Its mean over samples of N(0, std) is the squashed action's entropy, at most log 2 on
     [-1, 1] for every std; the Gaussian's own -log pi grows as log std."""
     from sb3_latent_bonus.callbacks import _log_tanh_jacobian
@@ -244,6 +251,9 @@ def test_the_bounded_bonus_refuses_what_it_cannot_bound() -> None:
     squashed = PPO("MlpPolicy", CounterEnv(), n_steps=8, batch_size=8, use_sde=True, policy_kwargs=squash, device="cpu")
     with pytest.raises(ValueError, match="squash_output=True"):
         squashed.learn(8, callback=ActionEntropyBonusCallback(bounded=True))
+    flat = PPO("MlpPolicy", BoxActionsEnv(0.0, 0.0, (1,)), n_steps=8, batch_size=8, device="cpu")
+    with pytest.raises(ValueError, match="every action dimension to have high > low"):
+        flat.learn(8, callback=ActionEntropyBonusCallback(bounded=True))
 
 
 def test_self_imitation_reads_the_reward_before_the_action_entropy_bonus() -> None:

@@ -319,14 +319,15 @@ def test_the_entropy_settings_reach_only_the_action_entropy_runs() -> None:
         RunSpec(method="full", entropy_bounded=True)
     with pytest.raises(ValueError, match="entropy_bounded must be True or False"):
         RunSpec(method="action_entropy", entropy_bounded="yes")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="entropy_bounded must be true or false"):
+        BenchmarkConfig(entropy_bounded=1)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="entropy_beta must be a number >= 0"):
+        BenchmarkConfig(entropy_beta=-0.1)
 
 
 def test_a_bounded_action_entropy_run_rewards_less_for_the_same_first_actions(tmp_path: Path) -> None:
     """The first rollout's actions do not depend on the bonus, so the bounded bonus of the same
-    actions is the paper's plus the (negative) tanh correction; on the 2-d box [-1, 1]^2 its
-    mean stays below the squashed action's largest entropy, 2 log 2."""
-    import numpy as np
-
+    actions is the paper's plus the tanh correction, which is negative."""
     from sb3_latent_bonus.experiments.diagnose import read_progress
 
     raw = {}
@@ -336,7 +337,6 @@ def test_a_bounded_action_entropy_run_rewards_less_for_the_same_first_actions(tm
         assert result["spec"]["entropy_bounded"] is bounded
         raw[bounded] = read_progress(tmp_path / str(bounded) / "progress.csv")["bonus/raw_mean"]
     assert raw[True][0] < raw[False][0]
-    assert np.all(raw[True] < 2 * np.log(2))
 
 
 @pytest.mark.parametrize(("algo", "settings"), [("trpo", {"target_kl": 0.05}), ("ppo", {"clip_range": 0.4})])

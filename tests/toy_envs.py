@@ -38,6 +38,14 @@ class CounterEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._obs(), reward, False, self.t >= self.length, {"is_success": reward > 0}
 
 
+class BoxActionsEnv(CounterEnv):
+    """A CounterEnv (length 1000) whose ignored action lies in another box."""
+
+    def __init__(self, low: float, high: float, shape: tuple[int, ...]) -> None:
+        super().__init__(length=1000)
+        self.action_space = gym.spaces.Box(low, high, shape, np.float32)
+
+
 class NaNEnv(CounterEnv):
     """A CounterEnv whose second step returns NaN."""
 

@@ -131,6 +131,11 @@ class BenchmarkConfig:
         unknown = [m for m in self.methods if m not in METHODS]
         if unknown:
             raise ValueError(f"methods must be among {METHODS}, got {unknown}")
+        beta = self.entropy_beta
+        if isinstance(beta, bool) or not isinstance(beta, (int, float)) or beta < 0:
+            raise ValueError(f"entropy_beta must be a number >= 0, got {self.entropy_beta!r}")
+        if not isinstance(self.entropy_bounded, bool):
+            raise ValueError(f"entropy_bounded must be true or false, got {self.entropy_bounded!r}")
         if "task_id" in self.env_kwargs:
             raise ValueError("env_kwargs must not set task_id: the grid sets each run's task")
         unknown = sorted(set(self.encoder_kwargs) - set(ENCODER_KWARGS))
