@@ -282,6 +282,11 @@ def test_the_table_names_the_callbacks_and_the_keyword_settings() -> None:
             'env_kwargs {"reward_type": "binary"});',
         ),
         (replace(plain, encoder_kwargs={"latent_dim": 2}), '(8 envs x 256 steps, encoder_kwargs {"latent_dim": 2});'),
+        (
+            replace(plain, entropy_beta=0.05, entropy_bounded=True),
+            "(8 envs x 256 steps, action-entropy beta 0.05, "
+            "the action-entropy bonus of the action squashed into the box);",
+        ),
     ):
         summary = aggregate(results, config)
         assert summary["config"] == asdict(config)
