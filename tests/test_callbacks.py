@@ -161,6 +161,21 @@ def test_checkpoint_callback_saves_model_and_bonus_together(tmp_path: Path) -> N
     assert BonusModel.load(tmp_path / "run_bonus_40_steps.pt").iteration == 1
 
 
+class _RewardSpy(ActionEntropyBonusCallback):
+    """Records each step's rewards before and after the bonus, the log-probabilities and the actions."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.seen: list[tuple[np.ndarray, ...]] = []
+
+    def _on_step(self) -> bool:
+        before = self.locals["rewards"].copy()
+        ok = super()._on_step()
+        log_probs = self.locals["log_probs"].numpy().copy()
+        self.seen.append((before, self.locals["rewards"].copy(), log_probs, self.locals["actions"].copy()))
+        return ok
+
+
 @pytest.mark.parametrize(
     ("algo_cls", "kwargs"),
     [(PPO, {"batch_size": 16}), (A2C, {}), (TRPO, {"batch_size": 16})],
@@ -168,21 +183,13 @@ def test_checkpoint_callback_saves_model_and_bonus_together(tmp_path: Path) -> N
 )
 def test_action_entropy_bonus_reaches_the_buffer(algo_cls: type, kwargs: dict) -> None:
     beta = 0.1
-    seen: list[tuple[np.ndarray, np.ndarray]] = []
-
-    class Spy(ActionEntropyBonusCallback):
-        def _on_step(self) -> bool:
-            before = self.locals["rewards"].copy()
-            ok = super()._on_step()
-            seen.append((before, self.locals["rewards"].copy(), self.locals["log_probs"].numpy().copy()))
-            return ok
-
     env = make_vec_env(lambda: CounterEnv(length=1000), n_envs=2)
     algo = algo_cls("MlpPolicy", env, n_steps=8, seed=0, device="cpu", **kwargs)
-    algo.learn(16, callback=Spy(beta=beta))
-    for before, after, log_probs in seen:
+    spy = _RewardSpy(beta=beta)
+    algo.learn(16, callback=spy)
+    for before, after, log_probs, _ in spy.seen:
         np.testing.assert_allclose(after, before - beta * log_probs, rtol=1e-6)
-    np.testing.assert_allclose(algo.rollout_buffer.rewards[-1], seen[-1][1], rtol=1e-6)
+    np.testing.assert_allclose(algo.rollout_buffer.rewards[-1], spy.seen[-1][1], rtol=1e-6)
 
 
 @pytest.mark.parametrize(("low", "high", "shape"), [(-1.0, 1.0, (1,)), (-1.0, 3.0, (2, 2))], ids=["1", "2x2"])
@@ -190,22 +197,12 @@ def test_bounded_action_entropy_bonus_is_the_density_of_the_squashed_action(
     low: float, high: float, shape: tuple[int, ...]
 ) -> None:
     beta = 0.1
-    seen: list[tuple[np.ndarray, ...]] = []
-
-    class Spy(ActionEntropyBonusCallback):
-        def _on_step(self) -> bool:
-            before = self.locals["rewards"].copy()
-            ok = super()._on_step()
-            after = self.locals["rewards"].copy()
-            seen.append((before, after, self.locals["log_probs"].numpy(), self.locals["actions"]))
-            return ok
-
     env = make_vec_env(lambda: BoxActionsEnv(low, high, shape), n_envs=2)
-    algo = PPO("MlpPolicy", env, n_steps=8, batch_size=16, seed=0, device="cpu")
-    algo.learn(16, callback=Spy(beta=beta, bounded=True))
-    assert len(seen) == 8
+    spy = _RewardSpy(beta=beta, bounded=True)
+    PPO("MlpPolicy", env, n_steps=8, batch_size=16, seed=0, device="cpu").learn(16, callback=spy)
+    assert len(spy.seen) == 8
     centre, half_width = (high + low) / 2, (high - low) / 2
-    for before, after, log_probs, actions in seen:
+    for before, after, log_probs, actions in spy.seen:
         u = (actions.astype(np.float64).reshape(2, -1) - centre) / half_width
         expected = -log_probs + np.log(1 - np.tanh(u) ** 2).sum(axis=1)
         np.testing.assert_allclose(after, before + beta * expected, rtol=1e-5)

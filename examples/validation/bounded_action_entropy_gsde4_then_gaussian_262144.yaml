@@ -1,8 +1,8 @@
 # Issue 11's study on validation tasks, twenty-second round: the action-entropy baseline with its
 # bonus bounded (ActionEntropyBonusCallback(bounded=True): the density of the action squashed
 # into the box), against the paper's form, in the twenty-first round's setting. The paper's
-# form rewards a wider std without end (500k grids: std 2e6-4e18 at the end, float32 overflow
-# in 14 runs of the gSDE-100 grid), so the baseline may be weaker than it need be. The bar
+# form rewards a wider std without end (one 500k grid: std 2e6-4e18 at the end of its 40 runs on
+# tasks 1,000,000-1,000,007; the gSDE-100 grid: float32 overflow in 14 runs), so the baseline may be weaker than it need be. The bar
 # compares latent with each baseline at its best, so a bounded form that helps action entropy
 # on these validation tasks is taken for it. The reference is the round-21 file with
 # --methods action_entropy (the paper's form); both one folder each:

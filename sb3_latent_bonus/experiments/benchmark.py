@@ -503,7 +503,7 @@ def markdown_table(summary: dict[str, Any]) -> str:
 
         gaussian = GaussianOnSuccess(**c["gaussian_on_success"])
         vec += f", gSDE's noise replaced by a Gaussian{_after_successes(gaussian.n_successes)}"
-    if c.get("entropy_beta", 0.01) != 0.01:
+    if c.get("entropy_beta", BenchmarkConfig.entropy_beta) != BenchmarkConfig.entropy_beta:
         vec += f", action-entropy beta {c['entropy_beta']:g}"
     if c.get("entropy_bounded"):
         vec += ", the action-entropy bonus of the action squashed into the box"
