@@ -1,4 +1,5 @@
-# Issue 11's study on validation tasks, twenty-third round (prepared, not yet run): the
+# Issue 11's study on validation tasks, twenty-third round (run 2026-12-22 for latent and 8 of
+# none's runs, not taken: the std widened, latent's finders ended lower in 17 of 27 pairs): the
 # twenty-first round's setting with self-imitation fitting the Gaussian's log_std too
 # (SelfImitationCallback(train_log_std=True), SIL's own loss), for every method alike. The
 # gSDE-4 500k grid's diagnosis: latent's finders that hold a partial success (0.29-0.69) reach
