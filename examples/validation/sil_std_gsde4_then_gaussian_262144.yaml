@@ -4,7 +4,7 @@
 # (SelfImitationCallback(train_log_std=True), SIL's own loss), for every method alike. The
 # gSDE-4 500k grid's diagnosis: latent's finders that hold a partial success (0.29-0.69) reach
 # the goal only through their noise (the mean action in 0 of 20 episodes); after the switch to
-# the Gaussian their std grows (task 1,000,002, seeds 0, 2, 3: to 2.3, 2.4 and 2.0 within 150k
+# the Gaussian their std grows (task 1,000,002, seeds 0, 2, 3: to 2.37, 2.55 and 2.16 within 150k
 # steps, while success rose) and ends at 0.23-0.97, the solved runs' at 0.04-0.08. Fitting
 # log_std to the kept successes pulls it towards their spread around the mean action instead.
 # The third round tried this with the Gaussian policy throughout (163,840 steps: latent's
