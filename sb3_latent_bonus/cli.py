@@ -160,10 +160,11 @@ def cmd_train(args: argparse.Namespace) -> int:
     """Train one method on a new task and write its run folder (config, CSV log, model, results).
 
     With --preset the run has exactly that preset's per-run settings (the run of its grid with
-    this method, task and seed); flags given explicitly override them."""
+    this method, task and seed); with --config those of a benchmark config file over the
+    preset's (as benchmark --config); flags given explicitly override them."""
     from dataclasses import replace
 
-    from sb3_latent_bonus.experiments.benchmark import PRESETS
+    from sb3_latent_bonus.experiments.benchmark import config_with, task_ids
     from sb3_latent_bonus.experiments.run import RunSpec, run_one
 
     overrides: dict[str, Any] = {}
@@ -181,13 +182,18 @@ def cmd_train(args: argparse.Namespace) -> int:
             overrides[key] = getattr(args, flag)
     if args.encoder and not Path(args.encoder).is_file():
         raise CLIError(f"--encoder: no such file: {args.encoder}")
-    task = args.task if args.task is not None else task_split(0, 1).new[0]
-    if args.preset:
-        config = PRESETS[args.preset]
+    if args.preset or args.config:
+        settings = _load_config_file(args.config) if args.config else {}
+        try:
+            config = config_with(args.preset or "quick", settings)
+        except ValueError as exc:
+            raise CLIError(f"--config: {exc}") from None
         if "algo" in overrides:
             config = replace(config, algo=overrides.pop("algo"))
+        task = args.task if args.task is not None else task_ids(config.task_set, 1)[0]
         spec = replace(config.run_spec(args.method, task, args.seed, args.encoder), **overrides)
     else:
+        task = args.task if args.task is not None else task_split(0, 1).new[0]
         spec = RunSpec(method=args.method, task_id=task, seed=args.seed, encoder=args.encoder, **overrides)
     out = Path(args.out) / spec.run_id
     print(f"training {spec.run_id} for {spec.total_steps:,} steps into {out}")
@@ -467,9 +473,17 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="use the per-run settings of this benchmark preset (its grid's run for --method, --task, --seed)",
     )
+    tr.add_argument(
+        "--config",
+        default=None,
+        help="YAML or JSON benchmark config file: its grid's run (the file's settings over --preset's, "
+        "the quick preset's without --preset; e.g. examples/paper_gsde4_then_gaussian_500k.yaml)",
+    )
     tr.add_argument("--algo", choices=ALGOS, default=None, help="trpo (default, the paper's) or ppo")
     tr.add_argument("--encoder", default=None, help="encoder file, for --method latent")
-    tr.add_argument("--task", type=int, default=None, help="new-task id (default: the first new task)")
+    tr.add_argument(
+        "--task", type=int, default=None, help="task id (default: the first new task, or the config's first task)"
+    )
     tr.add_argument(
         "--steps", type=_positive_int, default=None, help="training steps (default: 200000, or the preset's)"
     )

@@ -177,3 +177,26 @@ def test_an_unwritable_out_is_refused_before_any_work(
     assert main([command, *extra, "--out", str(blocker)]) == 2
     assert f"--out: {blocker} is a file; give a folder" in capsys.readouterr().err
     assert blocker.read_text() == "mine"
+
+
+def test_train_with_a_config_runs_that_config_files_run(tmp_path: Path) -> None:
+    from dataclasses import asdict
+
+    from sb3_latent_bonus.experiments.benchmark import config_with
+
+    settings = {"task_set": "validation", "total_steps": 2048, "self_imitation": {"n_updates": 2}, "seeds": 9}
+    (tmp_path / "grid.json").write_text(json.dumps(settings))
+    args = ["train", "--preset", "paper", "--config", str(tmp_path / "grid.json"), "--method", "oracle", "--seed", "1"]
+    assert main([*args, "--out", str(tmp_path)]) == 0
+    config = json.loads((tmp_path / "trpo-oracle-task2000000-seed1" / "config.json").read_text())
+    expected = asdict(config_with("paper", settings).run_spec("oracle", 2_000_000, 1))
+    assert config == json.loads(json.dumps(expected))
+    assert config["self_imitation"]["n_updates"] == 2 and config["success_threshold"] == 0.1
+
+
+def test_train_names_config_for_a_bad_config_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["train", "--method", "none", "--config", str(tmp_path / "none.yaml")]) == 2
+    assert "--config: no such file" in capsys.readouterr().err
+    (tmp_path / "grid.json").write_text(json.dumps({"total_step": 10}))
+    assert main(["train", "--method", "none", "--config", str(tmp_path / "grid.json")]) == 2
+    assert "--config: unknown benchmark settings ['total_step']" in capsys.readouterr().err
