@@ -2,8 +2,8 @@
 # same settings for every run of every method; seeds 0-4 are the committed runs of that grid
 # (copied in, so only seeds 5-9 run). The question is how far the first two terms of issue
 # 11's bar (latent solves >= 60% of runs, >= 0.9x the oracle), met at 60% (CI 50-70%) and
-# 1.07x with 5 seeds, hold on 100 runs. One folder per method, latent and the oracle first:
-#   for m in latent oracle; do
+# 1.07x with 5 seeds, hold on 100 runs. One folder per method (latent, the oracle and none ran):
+#   for m in latent oracle none; do
 #     mkdir -p runs/paper-gsde4-then-gaussian-500k-seeds10-$m/runs && cp docs/results/paper-trpo/encoder.pt runs/paper-gsde4-then-gaussian-500k-seeds10-$m/
 #     cp -r docs/results/paper-trpo-gsde4-then-gaussian-500k-$m/runs/* runs/paper-gsde4-then-gaussian-500k-seeds10-$m/runs/
 #     sb3-latent-bonus benchmark --preset paper --config examples/paper_gsde4_then_gaussian_500k_seeds10.yaml --methods $m --out runs/paper-gsde4-then-gaussian-500k-seeds10-$m --jobs 2
