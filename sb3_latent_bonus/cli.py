@@ -485,7 +485,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--task", type=int, default=None, help="task id (default: the first new task, or the config's first task)"
     )
     tr.add_argument(
-        "--steps", type=_positive_int, default=None, help="training steps (default: 200000, or the preset's)"
+        "--steps",
+        type=_positive_int,
+        default=None,
+        help="training steps (default: 200000, or the preset's or config file's)",
     )
     tr.add_argument("--beta", type=float, default=None, help="bonus weight (default: 0.1, or the preset's)")
     tr.add_argument(
